@@ -33,7 +33,7 @@ from solver.errors import ConfigError, DivergenceError
 from solver.flux import HARTEN_EPS
 from solver.freestream import FreeStream
 from solver.fvgeometry import FvGeometry
-from solver.grid import GridSpec, StructuredGrid, make_grid
+from solver.grid import MAX_NORMAL_GROWTH, GridSpec, StructuredGrid, make_grid
 from solver.integrators import (
     DualTimeBdf2,
     PseudoTimeSettings,
@@ -80,7 +80,11 @@ class CfdConfig:
     reynolds (sets rho_inf, q_inf via `FreeStream`; and the viscosity for rans-sa), model
     ("euler", or "rans-sa": Navier-Stokes with Spalart-Allmaras, `solver.viscous`).
     Grid: grid level (coarse/medium/fine), farfield_radius (chords, None = GridSpec default),
-    wake_spacing_growth (`solver.grid.GridSpec`: 1 keeps the wall spacing along the wake cut),
+    wake_spacing_growth q: growth of the first wall-normal step along the wake cut per wake cell
+    of the coarse level (1 keeps the wall spacing along the cut); level L (0, 1, 2) takes
+    q^(1/2^L) per cell of its 2^L times as many wake cells (`solver.grid.GridSpec`), so the
+    step at a given wake station halves from level to level like the wall spacing: the three
+    levels stay one refinement family,
     farfield_vortex (point-vortex correction of the far-field state, `solver.boundary.FarField`).
     Time: dt (s), delta_start (rad, the steady initial deflection).
     Motion: deflection_limit_deg, the largest |delta| a run may reach (default 15 deg, the
@@ -138,6 +142,11 @@ class CfdConfig:
                 f"delta_start={math.degrees(self.delta_start):.3g} deg is not allowed: "
                 f"need |delta| <= {self.deflection_limit_deg:g} deg"
             )
+        if not 1.0 <= self.wake_spacing_growth <= MAX_NORMAL_GROWTH:
+            raise ConfigError(
+                f"wake_spacing_growth={self.wake_spacing_growth!r} is not allowed: need "
+                f"1 <= growth <= {MAX_NORMAL_GROWTH}"
+            )
         if not 0.0 <= self.entropy_fix < 1.0:
             raise ConfigError(f"entropy_fix={self.entropy_fix!r} is not allowed: need [0, 1)")
         limiter_id(self.limiter)
@@ -159,7 +168,9 @@ class CfdConfig:
     def grid_spec(self) -> GridSpec:
         """The GridSpec of the level, with the far-field radius if given; rans-sa: the RANS
         level at `reynolds` (`GridSpec.rans_level`: y+ <= 1 wall spacing, 2x normal cells)."""
-        over: dict[str, float] = {"wake_spacing_growth": float(self.wake_spacing_growth)}
+        level = GridSpec.LEVELS.get(self.grid, 0)
+        per_cell = float(self.wake_spacing_growth) ** (1.0 / 2**level)
+        over: dict[str, float] = {"wake_spacing_growth": per_cell}
         if self.farfield_radius is not None:
             over["farfield_radius"] = float(self.farfield_radius)
         if self.model == "rans-sa":

@@ -77,6 +77,25 @@ def test_bad_config_is_named(kwargs: dict, match: str) -> None:
         CfdConfig(**kwargs)
 
 
+def test_wake_spacing_growth_keeps_the_levels_one_refinement_family() -> None:
+    """CfdConfig's wake_spacing_growth is per coarse-level wake cell: on every level the first
+    wall-normal step at a given wake station is half the next coarser level's, like the wall
+    spacing (a q applied per cell of the finer levels' 2x, 4x as many wake cells would make the
+    fine wake coarser than the coarse one a fraction of a chord behind the TE)."""
+    from solver.grid import geometric_distribution, normal_steps
+
+    stations = np.array([1.01, 1.05, 1.2, 1.5, 3.0])
+    steps = []
+    for level in ("coarse", "medium", "fine"):
+        spec = CfdConfig(model="rans-sa", grid=level, wake_spacing_growth=1.3).grid_spec()
+        wake = 1.0 + geometric_distribution(spec.n_wake, spec.te_spacing, spec.farfield_radius)
+        first = normal_steps(spec)[spec.n_wake :: -1, 0]  # TE node, then down the lower cut
+        steps.append(np.interp(stations, wake, first))
+    steps = np.array(steps)
+    np.testing.assert_allclose(steps[:-1] / steps[1:], 2.0, rtol=0.1)
+    assert np.all(np.diff(steps[0]) > 0.0)  # and the step does grow down the wake
+
+
 def test_deflection_outside_deformation_range_is_refused(stepper: CfdStepper) -> None:
     with pytest.raises(DeflectionRangeError, match="15 deg"):
         stepper.advance(math.radians(20.0))
