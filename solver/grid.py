@@ -264,20 +264,28 @@ def make_grid(airfoil: str | Airfoil, spec: GridSpec | str = "medium") -> Struct
 
 
 def normal_steps(spec: GridSpec) -> np.ndarray:
-    """Wall-normal steps ds[i, j] of every node i of the C line: the wall spacing on the airfoil;
-    along each wake cut the first step grows by spec.wake_spacing_growth per wake cell from the
-    trailing edge (capped at 1/4 of the uniform step there), the steps of each column forming a
-    geometric distribution over the far-field radius."""
+    """Wall-normal steps ds[i, j] of every node i of the C line. The airfoil nodes take the
+    geometric distribution from the wall spacing over the far-field radius (`base`). Along each
+    wake cut the first step grows by spec.wake_spacing_growth per wake cell from the trailing
+    edge, h_k = wall_spacing q^k (capped at 1/4 of the uniform step), and wake node k takes
+    ds = max(base, h_k): uniform steps h_k until the base distribution outgrows them (so the
+    growth ratio stays the base one), then the base steps scaled down by the length added
+    (a fraction 1e-4 - 1e-3) so that every column still spans the far-field radius. Beyond the
+    first layers all columns so carry nearly the same steps and the layers stay parallel (a
+    geometric distribution per column from its own first step made the medium and fine grids
+    fold next to the trailing-edge column near the far field)."""
     n_nodes = 2 * spec.n_wake + spec.n_wall + 1
-    first = np.full(n_nodes, spec.wall_spacing)
+    base = np.diff(geometric_distribution(spec.n_normal, spec.wall_spacing, spec.farfield_radius))
+    ds = np.tile(base, (n_nodes, 1))
     k = np.arange(spec.n_wake, 0, -1)  # wake nodes counted from the trailing edge
     cap = 0.25 * spec.farfield_radius / spec.n_normal
     grown = np.minimum(spec.wall_spacing * spec.wake_spacing_growth**k, cap)
-    first[: spec.n_wake] = grown
-    first[n_nodes - spec.n_wake :] = grown[::-1]
-    ds = np.empty((n_nodes, spec.n_normal))
-    for i, h in enumerate(first):
-        ds[i] = np.diff(geometric_distribution(spec.n_normal, h, spec.farfield_radius))
+    for i, h in enumerate(grown):
+        steps = np.maximum(base, h)
+        outer = base > h
+        steps[outer] *= (spec.farfield_radius - h * np.count_nonzero(~outer)) / base[outer].sum()
+        ds[i] = steps
+        ds[n_nodes - 1 - i] = steps
     return ds
 
 

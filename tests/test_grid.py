@@ -180,6 +180,8 @@ def test_wake_spacing_growth_relaxes_only_the_wake_cut_and_default_is_the_wall_s
     np.testing.assert_array_equal(ds[: spec.n_wake, 0], ds[-spec.n_wake :, 0][::-1])
     np.testing.assert_allclose(ds[spec.n_wake : -spec.n_wake], base[spec.n_wake : -spec.n_wake])
     np.testing.assert_allclose(ds.sum(axis=1), spec.farfield_radius)
+    ratios = ds[:, 1:] / ds[:, :-1]
+    assert ratios.max() <= spec.normal_growth * (1.0 + 1e-9)  # the base growth ratio bounds all
     make_grid("naca651213", dataclasses.replace(spec, wake_spacing_growth=q))  # no folded cell
     with pytest.raises(ConfigError, match=r"wake_spacing_growth=0\.9"):
         dataclasses.replace(spec, wake_spacing_growth=0.9)

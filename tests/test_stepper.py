@@ -82,7 +82,7 @@ def test_wake_spacing_growth_keeps_the_levels_one_refinement_family() -> None:
     wall-normal step at a given wake station is half the next coarser level's, like the wall
     spacing (a q applied per cell of the finer levels' 2x, 4x as many wake cells would make the
     fine wake coarser than the coarse one a fraction of a chord behind the TE)."""
-    from solver.grid import geometric_distribution, normal_steps
+    from solver.grid import geometric_distribution, make_grid, normal_steps
 
     stations = np.array([1.01, 1.05, 1.2, 1.5, 3.0])
     steps = []
@@ -91,6 +91,7 @@ def test_wake_spacing_growth_keeps_the_levels_one_refinement_family() -> None:
         wake = 1.0 + geometric_distribution(spec.n_wake, spec.te_spacing, spec.farfield_radius)
         first = normal_steps(spec)[spec.n_wake :: -1, 0]  # TE node, then down the lower cut
         steps.append(np.interp(stations, wake, first))
+        make_grid("naca651213", spec)  # and no level folds (per-cell q folded medium and fine)
     steps = np.array(steps)
     np.testing.assert_allclose(steps[:-1] / steps[1:], 2.0, rtol=0.1)
     assert np.all(np.diff(steps[0]) > 0.0)  # and the step does grow down the wake
