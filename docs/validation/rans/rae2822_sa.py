@@ -11,13 +11,16 @@ NPARC archive's case 9 set-up); the tape itself carries a different corrected in
 solves both.
 
 Here: `solver.runs.run_steady` with CfdConfig(airfoil="rae2822", model="rans-sa",
-implicit="line"), fully turbulent, on the requested levels. Writes rae2822_sa_a<alpha>_<level>.h5
-(results with provenance, `steady/residual` history, plus `residual_field`: the final density
-residual per volume of every cell and the cell centres), rae2822_sa_<levels>.md (the table) and
-rae2822_sa_cp_<levels>.png (surface Cp beside the experiment).
+implicit="line"), fully turbulent, on the requested levels. Writes
+rae2822_sa_a<alpha>_<level><tag>.h5 (results with provenance, `steady/residual` history, plus
+`residual_field`: the final density residual per volume of every cell and the cell centres),
+rae2822_sa_<levels><tag>.md (the table) and rae2822_sa_cp_<levels><tag>.png (surface Cp beside
+the experiment). `--wake-growth q` runs on CfdConfig(wake_spacing_growth=q), tag _q<q>
+(`steady_runs.wake_tag`); `--piece N` runs in resumable pieces (`steady_runs`).
 
     python docs/validation/rans/rae2822_sa.py [--levels coarse] [--alphas 2.54] [--iters 3000]
         [--prolong-from medium]   (start each run from that level's checkpoint, grid sequencing)
+        [--wake-growth 1.3] [--piece 500]
 """
 
 from __future__ import annotations
@@ -25,13 +28,13 @@ from __future__ import annotations
 import argparse
 import hashlib
 import sys
-import time
 from pathlib import Path
 
 import h5py
 import numpy as np
+from steady_runs import steady_in_pieces, wake_tag
 
-from solver.runs import prolong, run_steady
+from solver.runs import prolong
 from solver.stepper import CfdConfig, CfdStepper
 from solver.viscous import friction_loads
 
@@ -96,31 +99,24 @@ def residual_field(st: CfdStepper) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return np.abs(res[..., 0]) / st.geo.vol, xc, yc
 
 
-def solve(
-    level: str, alpha: float, iters: int, prolong_from: str | None = None
-) -> dict[str, object]:
-    """One steady solution; returns its table row values. `prolong_from`: start from the
-    final state of that (next coarser) level at the same alpha (its checkpoint, injected by
-    `solver.runs.prolong`) instead of the free stream."""
+def solve(level: str, alpha: float, args: argparse.Namespace) -> dict[str, object]:
+    """One steady solution of the command line's settings; returns its table row values.
+    `args.prolong_from`: start from the final state of that (next coarser) level at the same
+    alpha (its checkpoint, injected by `solver.runs.prolong`) instead of the free stream."""
     cfg = CfdConfig(
         airfoil="rae2822", mach=MACH, alpha_deg=alpha, reynolds=REYNOLDS, grid=level,
         model="rans-sa", implicit="line", cfl_start=1.0, cfl_max=20.0, cfl_growth=1.05,
-        steady_max_iter=iters, steady_drop=8.0,
+        steady_max_iter=args.iters, steady_drop=8.0,
+        wake_spacing_growth=1.0 if args.wake_growth is None else args.wake_growth,
     )  # fmt: skip
-    out = HERE / f"rae2822_sa_a{alpha:.2f}_{level}.h5"
+    tag = wake_tag(args.wake_growth)
+    out = HERE / f"rae2822_sa_a{alpha:.2f}_{level}{tag}.h5"
     digest = solver_digest()
-    t0 = time.perf_counter()
-
-    def progress(it: int, _n: int, info: dict[str, float]) -> None:
-        if it % 500 == 0:
-            print(f"  {level} alpha {alpha}: iteration {it}, residual {info['residual']:.4g}")
-
     start = None
-    if prolong_from is not None:
-        coarse = HERE / f"rae2822_sa_a{alpha:.2f}_{prolong_from}.checkpoint.h5"
+    if args.prolong_from is not None:
+        coarse = HERE / f"rae2822_sa_a{alpha:.2f}_{args.prolong_from}{tag}.checkpoint.h5"
         start = prolong(CfdStepper.load_checkpoint(coarse)[0].q)
-    st = run_steady(cfg, out, initial_state=start, progress=progress)
-    seconds = time.perf_counter() - t0
+    st, rec = steady_in_pieces(cfg, out, initial_state=start, piece=args.piece)
     g = st.grid
     cf = st.op.wall_friction(st.geo, st.q)[0][g.i_te_lower : g.i_te_upper]
     wall = slice(g.i_te_lower, g.i_te_upper + 1)
@@ -129,21 +125,21 @@ def solve(
     i, j = np.unravel_index(int(np.argmax(r)), r.shape)
     with h5py.File(out, "a") as f:
         f.attrs["solver_sha256"] = digest
+        if "residual_field" in f:
+            del f["residual_field"]
         grp = f.create_group("residual_field")
         grp.attrs["meaning"] = "final |R_rho| / V per cell (the steady history's quantity)"
         for name, value in (("residual", r), ("x", xc), ("y", yc)):
             grp.create_dataset(name, data=value)
         xw, cp, side = f["surface/x"][...], f["surface/cp"][...], f["surface/side"][...]
         yplus_max = float(f.attrs["yplus_max"])
-        history = f["steady/residual"][...]
     up = side > 0
     ni, nj = st.geo.shape
     return {
         "level": level, "alpha": alpha, "cells": f"{ni} x {nj}", "CL": st.loads.CL,
         "CD": st.loads.CD, "CD_f": cd_friction, "CM": st.loads.CM,
-        "drop": st.steady_result.drop_orders,
-        "rate": float(np.log10(history[-min(1001, len(history))] / history[-1])),
-        "iters": st.steady_result.iterations + 1, "yplus": yplus_max, "seconds": seconds,
+        "drop": rec.drop, "rate": rec.drop_last_1000, "iters": rec.iterations,
+        "yplus": yplus_max, "seconds": rec.wall_s,
         "x_shock": shock_position(xw[up], cp[up], critical_cp(MACH)),
         "x_steep": steepest_rise(xw[up], cp[up]),
         "peak": f"cell ({i}, {j}) at x={xc[i, j]:.3f}, y={yc[i, j]:.2e}",
@@ -186,6 +182,8 @@ def main() -> None:
     parser.add_argument("--alphas", default="2.54")
     parser.add_argument("--iters", type=int, default=3000)
     parser.add_argument("--prolong-from", default=None, help="start from this level's state")
+    parser.add_argument("--wake-growth", type=float, default=None, help="wake_spacing_growth")
+    parser.add_argument("--piece", type=int, default=0, help="iterations per resumable piece")
     args = parser.parse_args()
     digest = solver_digest()
     exp = read_experiment_cp()
@@ -203,7 +201,7 @@ def main() -> None:
     results = []
     for level in args.levels.split(","):
         for alpha in (float(a) for a in args.alphas.split(",")):
-            r = solve(level, alpha, args.iters, args.prolong_from)
+            r = solve(level, alpha, args)
             results.append(r)
             rows.append(
                 f"| {level} | {r['cells']} | {alpha:.2f} | {r['CL']:.4f} | {r['CD']:.5f} | "
@@ -212,7 +210,7 @@ def main() -> None:
                 f"{r['seconds']:.0f} | {r['peak']} |"
             )
             print(rows[-1], flush=True)
-    tag = "_".join(args.levels.split(","))
+    tag = "_".join(args.levels.split(",")) + wake_tag(args.wake_growth)
     plot(results, HERE / f"rae2822_sa_cp_{tag}.png")
     text = "\n".join(
         [
@@ -220,7 +218,8 @@ def main() -> None:
             "",
             f"Command: `python {' '.join(sys.argv)}` (one core of the shared 2-core machine); "
             f"solver/*.py SHA-256 {digest} at the start (`solver_digest`)"
-            + (f"; started from the {args.prolong_from} solution" if args.prolong_from else ""),
+            + (f"; started from the {args.prolong_from} solution" if args.prolong_from else "")
+            + f"; wake_spacing_growth {args.wake_growth or 1.0:g}",
             "",
             *rows,
             "",
