@@ -70,6 +70,11 @@ PSEUDO_TIME_DEFAULTS: dict[str, dict[str, Any]] = {
         "implicit": "line",
     },
 }  # fmt: skip
+# wake_spacing_growth per coarse-level wake cell when not given (`CfdConfig`): RANS-SA grids
+# relax their y+ ~ 1 first step along the wake cut (steady RAE 2822: 7.3 instead of 5.7 orders,
+# coefficients unchanged to 4 digits; docs/validation/rans/README.md, item 8.2); Euler grids,
+# with 1e3 times the wall spacing, keep it
+WAKE_SPACING_GROWTH: dict[str, float] = {"euler": 1.0, "rans-sa": 1.3}
 
 
 @dataclass(frozen=True)
@@ -81,7 +86,8 @@ class CfdConfig:
     ("euler", or "rans-sa": Navier-Stokes with Spalart-Allmaras, `solver.viscous`).
     Grid: grid level (coarse/medium/fine), farfield_radius (chords, None = GridSpec default),
     wake_spacing_growth q: growth of the first wall-normal step along the wake cut per wake cell
-    of the coarse level (1 keeps the wall spacing along the cut); level L (0, 1, 2) takes
+    of the coarse level (1 keeps the wall spacing along the cut; None: the model's default,
+    `WAKE_SPACING_GROWTH`, 1.3 for rans-sa); level L (0, 1, 2) takes
     q^(1/2^L) per cell of its 2^L times as many wake cells (`solver.grid.GridSpec`), so the
     step at a given wake station halves from level to level like the wall spacing: the three
     levels stay one refinement family,
@@ -107,7 +113,7 @@ class CfdConfig:
     model: str = "euler"
     farfield_radius: float | None = None
     farfield_vortex: bool = True
-    wake_spacing_growth: float = 1.0
+    wake_spacing_growth: float | None = None
     limiter: str = "van_albada"
     entropy_fix: float = HARTEN_EPS
     parallel: bool = False
@@ -142,9 +148,9 @@ class CfdConfig:
                 f"delta_start={math.degrees(self.delta_start):.3g} deg is not allowed: "
                 f"need |delta| <= {self.deflection_limit_deg:g} deg"
             )
-        if not 1.0 <= self.wake_spacing_growth <= MAX_NORMAL_GROWTH:
+        if not 1.0 <= self.wake_growth <= MAX_NORMAL_GROWTH:
             raise ConfigError(
-                f"wake_spacing_growth={self.wake_spacing_growth!r} is not allowed: need "
+                f"wake_spacing_growth={self.wake_growth!r} is not allowed: need "
                 f"1 <= growth <= {MAX_NORMAL_GROWTH}"
             )
         if not 0.0 <= self.entropy_fix < 1.0:
@@ -153,6 +159,13 @@ class CfdConfig:
         self.grid_spec()  # validates the level name and the far-field radius
         self.freestream()
         self.pseudo_time()
+
+    @property
+    def wake_growth(self) -> float:
+        """wake_spacing_growth, or the model's default `WAKE_SPACING_GROWTH` where None."""
+        if self.wake_spacing_growth is None:
+            return WAKE_SPACING_GROWTH[self.model]
+        return float(self.wake_spacing_growth)
 
     @property
     def delta_max(self) -> float:
@@ -169,7 +182,7 @@ class CfdConfig:
         """The GridSpec of the level, with the far-field radius if given; rans-sa: the RANS
         level at `reynolds` (`GridSpec.rans_level`: y+ <= 1 wall spacing, 2x normal cells)."""
         level = GridSpec.LEVELS.get(self.grid, 0)
-        per_cell = float(self.wake_spacing_growth) ** (1.0 / 2**level)
+        per_cell = self.wake_growth ** (1.0 / 2**level)
         over: dict[str, float] = {"wake_spacing_growth": per_cell}
         if self.farfield_radius is not None:
             over["farfield_radius"] = float(self.farfield_radius)

@@ -8,7 +8,7 @@ import pytest
 
 from solver.aeroelastic import FreeAileron
 from solver.errors import ConfigError, DivergenceError
-from solver.stepper import CfdConfig, CfdStepper, DeflectionRangeError
+from solver.stepper import WAKE_SPACING_GROWTH, CfdConfig, CfdStepper, DeflectionRangeError
 
 CFG = CfdConfig(grid="coarse", steady_max_iter=30, subiter_max=4)
 
@@ -126,6 +126,9 @@ def test_rans_defaults_are_line_implicit_with_a_gentle_ramp_and_explicit_values_
     assert rans.pseudo_time().implicit == "line"
     assert rans.pseudo_time().cfl(0) < CfdConfig().pseudo_time().cfl(0)
     assert CfdConfig(model="rans-sa", cfl_max=7.0).pseudo_time().cfl_max == 7.0
+    assert rans.grid_spec().wake_spacing_growth == WAKE_SPACING_GROWTH["rans-sa"] > 1.0
+    assert CfdConfig().grid_spec().wake_spacing_growth == 1.0  # Euler keeps its wake cut
+    assert CfdConfig(model="rans-sa", wake_spacing_growth=1.0).grid_spec().wake_spacing_growth == 1
     st = CfdStepper(CfdConfig(model="rans-sa", steady_max_iter=150))
     assert st.steady_result.iterations == 149
     assert st.steady_result.drop_orders > 1.0
