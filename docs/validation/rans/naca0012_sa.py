@@ -12,7 +12,8 @@ Runs `solver.runs.run_steady` with CfdConfig(model="rans-sa", implicit="line") o
 level (default coarse, 176 x 64 cells, y+ ~ 1), with the far-field point vortex, and writes
 naca0012_sa_a<alpha>_<level><tag>.h5 and naca0012_sa_<level><tag>.md (CL, CD with friction,
 residual drop, y+) next to this script; `--wake-growth q` runs on
-CfdConfig(wake_spacing_growth=q), tag _q<q> (`steady_runs.wake_tag`). One shared core: several
+CfdConfig(wake_spacing_growth=q), tag _q<q> (`steady_runs.wake_tag`); without it q = 1 (the
+grids of the committed untagged files, not the rans-sa default 1.3). One shared core: several
 minutes per angle.
 
     python docs/validation/rans/naca0012_sa.py [--level coarse] [--alphas 0,10,15] [--iters 3000]

@@ -5,7 +5,8 @@ C_MH by 0.65 % between its two finest grids. Here: `solver.runs.run_steady` with
 CfdConfig(model="rans-sa", implicit="line") on the requested levels (default: coarse only,
 176 x 64 cells, y+ ~ 1; medium and fine cost 4x and 16x), and the Euler result of the same
 level from docs/validation/cfd if present. `--wake-growth q` runs on
-CfdConfig(wake_spacing_growth=q) with outputs tagged _q<q>. Grid sequencing
+CfdConfig(wake_spacing_growth=q) with outputs tagged _q<q>; without it the runs take q = 1
+(the grids of the committed untagged files, not the rans-sa default 1.3). Grid sequencing
 (`solver.runs.prolong`): each level after the first of one command starts from the previous
 level's final state; `--prolong-from LEVEL` starts the first one from that level's checkpoint
 (same tag), else it starts from the free stream; `--piece N` runs in resumable pieces of N

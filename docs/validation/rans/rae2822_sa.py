@@ -16,7 +16,8 @@ rae2822_sa_a<alpha>_<level><tag>.h5 (results with provenance, `steady/residual` 
 `residual_field`: the final density residual per volume of every cell and the cell centres),
 rae2822_sa_<levels><tag>.md (the table) and rae2822_sa_cp_<levels><tag>.png (surface Cp beside
 the experiment). `--wake-growth q` runs on CfdConfig(wake_spacing_growth=q), tag _q<q>
-(`steady_runs.wake_tag`); `--piece N` runs in resumable pieces (`steady_runs`).
+(`steady_runs.wake_tag`; without it q = 1, the grids of the committed untagged files, not the
+rans-sa default 1.3); `--piece N` runs in resumable pieces (`steady_runs`).
 
     python docs/validation/rans/rae2822_sa.py [--levels coarse] [--alphas 2.54] [--iters 3000]
         [--prolong-from medium]   (start each run from that level's checkpoint, grid sequencing)

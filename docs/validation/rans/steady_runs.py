@@ -68,6 +68,20 @@ def read_record(out: Path) -> SteadyRecord | None:
         )
 
 
+def _resumable(checkpoint: Path, cfg: CfdConfig) -> CfdStepper | None:
+    """The stepper of `checkpoint` if it is a state of `cfg` (the same settings but the steady
+    budget and CFL start) on the grid the current code builds for it, else None."""
+    if not checkpoint.is_file():
+        return None
+    st, _ = CfdStepper.load_checkpoint(checkpoint)
+    free = {"steady_max_iter", "steady_drop", "cfl_start"}
+    saved, wanted = st.config.as_dict(), cfg.as_dict()
+    if any(saved[k] != wanted[k] for k in wanted if k not in free):
+        return None
+    same_grid = np.array_equal(st.grid.x, st.mesh.x_n) and np.array_equal(st.grid.y, st.mesh.y_n)
+    return st if same_grid else None
+
+
 def _is_complete(out: Path) -> bool:
     """Whether the run in `out` reached its target (iterations or drop)."""
     with h5py.File(out, "r") as f:
@@ -84,23 +98,25 @@ def steady_in_pieces(
 ) -> tuple[CfdStepper, SteadyRecord]:
     """Steady run of `cfg` (cfg.steady_max_iter iterations or cfg.steady_drop orders) written to
     `out` and its checkpoint by `run_steady`, in pieces of `piece` iterations (0: one piece).
-    Resumes from out's checkpoint when `out` holds an unfinished record of this function (then
-    `initial_state` is ignored); returns the final stepper and the
-    record (at once, the stepper from the checkpoint, for a complete one). A divergence
-    re-raises DivergenceError with the cumulative iteration in the message; the checkpoint of
-    the last finished piece stays."""
+    Resumes from out's checkpoint when `out` holds an unfinished record of this function and the
+    checkpoint is a state of `cfg` on the grid the current code builds (then `initial_state` is
+    ignored); returns the final stepper and the record (at once, the stepper from the
+    checkpoint, for a complete one). A divergence re-raises DivergenceError with the cumulative
+    iteration in the message; the checkpoint of the last finished piece stays."""
     target = cfg.steady_max_iter
     pt = cfg.pseudo_time()
     checkpoint = out.with_suffix(".checkpoint.h5")
     done = read_record(out)
-    if done is not None and _is_complete(out):
-        if done.iterations >= target or done.drop >= cfg.steady_drop:
-            return CfdStepper.from_checkpoint(checkpoint), done
-    if done is not None and checkpoint.is_file():
-        initial_state = CfdStepper.load_checkpoint(checkpoint)[0].q
-        log(f"{out.name}: resuming at iteration {done.iterations}")
-    else:
+    resumable = _resumable(checkpoint, cfg) if done is not None else None
+    if resumable is None:
+        if done is not None:
+            log(f"{out.name}: other settings or another grid than this run's: starting afresh")
         done = None
+    elif _is_complete(out) and (done.iterations >= target or done.drop >= cfg.steady_drop):
+        return resumable, done
+    else:
+        initial_state = resumable.q
+        log(f"{out.name}: resuming at iteration {done.iterations}")
     history = [] if done is None else list(done.history)
     wall = 0.0 if done is None else done.wall_s
     state = initial_state
@@ -129,7 +145,7 @@ def steady_in_pieces(
             f["steady"].create_dataset("residual", data=np.asarray(history))
             f.attrs.update(
                 iterations=len(history), wall_s=wall, complete=complete, piece=piece,
-                target_iterations=target, wake_spacing_growth=cfg.wake_spacing_growth,
+                target_iterations=target, wake_spacing_growth=cfg.wake_growth,
             )  # fmt: skip
         log(
             f"{out.name}: iteration {record.iterations}, drop {record.drop:.2f} orders, "
