@@ -12,6 +12,7 @@ history (`steady/residual`) and the attributes `iterations`, `wall_s`, `complete
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import time
 from collections.abc import Callable
@@ -82,6 +83,12 @@ def _resumable(checkpoint: Path, cfg: CfdConfig) -> CfdStepper | None:
     return st if same_grid else None
 
 
+def _sequenced(out: Path) -> bool:
+    """Whether the run in `out` started from a given state (its provenance `run.sequenced`)."""
+    with h5py.File(out, "r") as f:
+        return bool(json.loads(f.attrs["settings"])["run"].get("sequenced", False))
+
+
 def _is_complete(out: Path) -> bool:
     """Whether the run in `out` reached its target (iterations or drop)."""
     with h5py.File(out, "r") as f:
@@ -117,6 +124,7 @@ def steady_in_pieces(
     else:
         initial_state = resumable.q
         log(f"{out.name}: resuming at iteration {done.iterations}")
+    sequenced = initial_state is not None if done is None else _sequenced(out)
     history = [] if done is None else list(done.history)
     wall = 0.0 if done is None else done.wall_s
     state = initial_state
@@ -143,6 +151,9 @@ def steady_in_pieces(
         with h5py.File(out, "a") as f:
             del f["steady/residual"]
             f["steady"].create_dataset("residual", data=np.asarray(history))
+            settings = json.loads(f.attrs["settings"])
+            settings["run"]["sequenced"] = sequenced  # the first piece's start, not this one's
+            f.attrs["settings"] = json.dumps(settings)
             f.attrs.update(
                 iterations=len(history), wall_s=wall, complete=complete, piece=piece,
                 target_iterations=target, wake_spacing_growth=cfg.wake_growth,
