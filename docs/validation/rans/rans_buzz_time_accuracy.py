@@ -9,6 +9,7 @@ RANS grid with
   - the campaign's setting (dt = 5e-4 s, 20 sub-iterations),
   - twice the sub-iterations (40) at the same dt,
   - half the time step (2.5e-4 s, 20 sub-iterations),
+  - four times the sub-iterations (80) at dt = 5e-4 s,
 over the first three half-periods (t_end 0.125 s, the motion grows from 4 to ~12 deg), and
 compares each with the first: the reduced frequency from the mean half-period between the
 extrema of delta (`half_period_k`; the record is too short for the zero crossings of
@@ -27,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
 from pathlib import Path
 
 import matplotlib
@@ -43,11 +43,12 @@ from solver.stepper import CfdConfig
 
 HERE = Path(__file__).resolve().parent
 INERTIA = 0.554
-RUNS = (("dt5e-4_sub20", 5e-4, 20), ("dt5e-4_sub40", 5e-4, 40), ("dt2.5e-4_sub20", 2.5e-4, 20))
+RUNS = (("dt5e-4_sub20", 5e-4, 20), ("dt5e-4_sub40", 5e-4, 40), ("dt2.5e-4_sub20", 2.5e-4, 20),
+        ("dt5e-4_sub80", 5e-4, 80))  # fmt: skip
 
 
-def run(label: str, dt: float, subiter: int, args: argparse.Namespace) -> tuple[Path, float, str]:
-    """Run (or resume) one setting; returns the output path, wall time and stop reason."""
+def run(label: str, dt: float, subiter: int, args: argparse.Namespace) -> tuple[Path, str]:
+    """Run (or resume) one setting; returns the output path and the stop reason."""
     cfg = CfdConfig(
         airfoil="naca651213", mach=0.82, alpha_deg=-1.0, grid="coarse", model="rans-sa",
         delta_start=math.radians(4.0), deflection_limit_deg=30.0, dt=dt, subiter_max=subiter,
@@ -55,7 +56,6 @@ def run(label: str, dt: float, subiter: int, args: argparse.Namespace) -> tuple[
     )  # fmt: skip
     out = HERE / f"rans_buzz_time_{label}_q{args.wake_growth:g}.h5"
     ckpt = out.with_suffix(".checkpoint.h5")
-    t0 = time.perf_counter()
     stopped = ""
     try:
         run_free(
@@ -64,7 +64,7 @@ def run(label: str, dt: float, subiter: int, args: argparse.Namespace) -> tuple[
         )  # fmt: skip
     except DivergenceError as exc:
         stopped = str(exc).split(";")[0]
-    return out, time.perf_counter() - t0, stopped
+    return out, stopped
 
 
 def extrema(t: np.ndarray, delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -95,13 +95,13 @@ def main() -> None:
     u_inf = CfdConfig(model="rans-sa").u_inf
     rows = [
         "| run | dt s | sub-it. max | k | extrema deg | rms diff delta | rms diff C_MH | "
-        "sub-it. drop mean | t reached s | wall s | stopped |",
-        "|" + "---|" * 11,
+        "sub-it. drop mean | t reached s | stopped |",
+        "|" + "---|" * 10,
     ]
     ref = None
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     for label, dt, subiter in RUNS:
-        out, seconds, stopped = run(label, dt, subiter, args)
+        out, stopped = run(label, dt, subiter, args)
         h = read_history(out)
         if ref is None:
             ref = h
@@ -112,8 +112,7 @@ def main() -> None:
         dc = rel_rms(ref["t"], ref["CMH"], h["t"], h["CMH"])
         rows.append(
             f"| {label} | {dt:g} | {subiter} | {k:.4f} | {pk} | {dd:.4f} | {dc:.4f} | "
-            f"{h['residual_drop'][1:].mean():.2f} | {h['t'][-1]:.4f} | {seconds:.0f} | "
-            f"{stopped or '-'} |"
+            f"{h['residual_drop'][1:].mean():.2f} | {h['t'][-1]:.4f} | {stopped or '-'} |"
         )
         print(rows[-1], flush=True)
         axes[0].plot(h["t"], np.degrees(h["delta"]), label=label)
