@@ -63,8 +63,9 @@ def euler_case(mach: float, grid: str) -> dict[str, float]:
 
 
 def tag(args: argparse.Namespace) -> str:
-    """File-name suffix of a non-default wake spacing growth."""
-    return "" if args.wake_growth == 1.0 else f"_q{args.wake_growth:g}"
+    """File-name suffix of a non-default wake spacing growth and sub-iteration count."""
+    q = "" if args.wake_growth == 1.0 else f"_q{args.wake_growth:g}"
+    return q + ("" if args.subiter == 20 else f"_sub{args.subiter}")
 
 
 def run_case(mach: float, d0: float, args: argparse.Namespace) -> tuple[Path, str, float]:
