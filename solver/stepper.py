@@ -60,6 +60,7 @@ class DeflectionRangeError(DivergenceError):
 RETRY_CFL_SCALES = (1.0, 0.25, 0.0625)  # pseudo-time CFL factors of a step's tries
 DEFLECTION_LIMIT_DEG = 15.0  # default range; the mesh deformation itself stays valid to 30 deg
 CHECKPOINT_FORMAT = "buzzsim-cfd-checkpoint-1"
+GRID_MATCH_TOL = 1e-10  # chords: a checkpoint's nodes against the grid the code builds
 PSEUDO_TIME_DEFAULTS: dict[str, dict[str, Any]] = {
     "euler": {
         "cfl_start": 5.0, "cfl_max": 200.0, "cfl_growth": 1.1, "cfl_unsteady": 50.0,
@@ -446,6 +447,24 @@ class CfdStepper:
             }
             extra = {k: v[()] for k, v in f["extra"].items()}
         st = cls(config, steady=False)
+        st._check_same_grid(state, path)
         st.set_state(state)
         check_state(st.q, f"checkpoint {str(path)!r}")
         return st, extra
+
+    def _check_same_grid(self, state: dict[str, Any], path: Path) -> None:
+        """Raise ConfigError unless the checkpoint's mesh nodes are the nodes this code builds
+        for its settings at its deflection: after a change of the grid code a checkpoint would
+        otherwise resume on its old mesh with the new grid's metrics."""
+        x_ref, y_ref = self.deformer.nodes(state["delta"])
+        x, y = state["mesh"]["x_n"], state["mesh"]["y_n"]
+        offset = np.inf if x.shape != x_ref.shape else max(
+            float(np.abs(x - x_ref).max()), float(np.abs(y - y_ref).max())
+        )  # fmt: skip
+        if not offset <= GRID_MATCH_TOL:
+            raise ConfigError(
+                f"checkpoint {str(path)!r} was written on another grid than this code builds for "
+                f"its settings (largest node offset {offset:.3g} chords, nodes {x.shape} vs "
+                f"{x_ref.shape}): start the run afresh, or resume with the code version named in "
+                "its provenance"
+            )

@@ -32,6 +32,21 @@ def test_get_set_state_is_deep_and_exact(stepper: CfdStepper) -> None:
     assert first == again
 
 
+def test_checkpoint_of_another_grid_is_refused_by_name(stepper: CfdStepper, tmp_path) -> None:
+    """A checkpoint whose mesh is not the grid the current code builds for its settings (here:
+    one node moved by 1e-6 chords, as a change of the grid code would) is refused with a
+    ConfigError naming the file, instead of resuming on the old mesh."""
+    import h5py
+
+    path = tmp_path / "ck.h5"
+    stepper.save_checkpoint(path)
+    CfdStepper.from_checkpoint(path)  # the untouched file loads
+    with h5py.File(path, "r+") as f:
+        f["mesh/x_n"][5, 5] += 1e-6
+    with pytest.raises(ConfigError, match=r"ck\.h5.*another grid"):
+        CfdStepper.from_checkpoint(path)
+
+
 def test_checkpoint_restart_is_bit_identical(stepper: CfdStepper, tmp_path) -> None:
     stepper.advance(math.radians(2.0))
     path = tmp_path / "ck.h5"
