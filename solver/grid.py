@@ -87,6 +87,15 @@ class GridError(ConfigError):
     """A grid has a folded or degenerate cell (area <= 0)."""
 
 
+def check_wake_spacing_growth(value: float) -> None:
+    """Raise ConfigError naming `value` unless 1 <= value <= MAX_NORMAL_GROWTH (the growth of
+    the first wall-normal step along the wake cut, `GridSpec`, `solver.stepper.CfdConfig`)."""
+    if not 1.0 <= value <= MAX_NORMAL_GROWTH:
+        raise ConfigError(
+            f"wake_spacing_growth={value!r} is not allowed: need 1 <= growth <= {MAX_NORMAL_GROWTH}"
+        )
+
+
 @dataclass(frozen=True)
 class GridSpec:
     """Sizes and spacings of a C-grid (lengths in chords).
@@ -98,12 +107,10 @@ class GridSpec:
     at the LE and TE. The wake cells start at te_spacing and grow geometrically to the outflow
     (the growth ratio is reported by `StructuredGrid.quality`). wake_spacing_growth: factor per
     wake cell by which the first wall-normal step along the wake cut grows from the wall
-    spacing at the TE (1 = the wall spacing along the whole cut, the default; `normal_steps`):
-    the RANS grids otherwise carry y+ ~ 1 cells (aspect ratio 1e3 - 1e5) down the whole wake,
-    where the implicit iteration stalls. Measured on the coarse RANS grid, NACA 65(1)-213: with
-    1.2, steady M 0.80 3.95 instead of 3.26 orders in 2500 iterations (C_MH within 0.3 %); with
-    1.3, the dual-time residual of a forced step at M 0.82 falls 1.2-1.6 instead of 0.6-1.0
-    orders in 40 sub-iterations (validation docs: docs/validation/rans/README.md, item 7).
+    spacing at the TE (1 = the wall spacing along the whole cut, this class's default;
+    `normal_steps`): the RANS grids otherwise carry y+ ~ 1 cells (aspect ratio 1e3 - 1e5) down
+    the whole wake, where the implicit iteration stalls. `solver.stepper.CfdConfig` sets it per
+    level from one coarse-level value (1.3 for rans-sa; docs/validation/rans/README.md, 8.2).
     """
 
     n_wall: int = 256
@@ -140,11 +147,7 @@ class GridSpec:
                 raise ConfigError(
                     f"{name}={value!r} is not allowed: need 0 < {name} < 2 / n_wall = {uniform:g}"
                 )
-        if not 1.0 <= self.wake_spacing_growth <= MAX_NORMAL_GROWTH:
-            raise ConfigError(
-                f"wake_spacing_growth={self.wake_spacing_growth!r} is not allowed: need "
-                f"1 <= growth <= {MAX_NORMAL_GROWTH}"
-            )
+        check_wake_spacing_growth(self.wake_spacing_growth)
 
     @classmethod
     def level(cls, name: str, **overrides: float) -> GridSpec:

@@ -33,7 +33,7 @@ from solver.errors import ConfigError, DivergenceError
 from solver.flux import HARTEN_EPS
 from solver.freestream import FreeStream
 from solver.fvgeometry import FvGeometry
-from solver.grid import MAX_NORMAL_GROWTH, GridSpec, StructuredGrid, make_grid
+from solver.grid import GridSpec, StructuredGrid, check_wake_spacing_growth, make_grid
 from solver.integrators import (
     DualTimeBdf2,
     PseudoTimeSettings,
@@ -149,11 +149,7 @@ class CfdConfig:
                 f"delta_start={math.degrees(self.delta_start):.3g} deg is not allowed: "
                 f"need |delta| <= {self.deflection_limit_deg:g} deg"
             )
-        if not 1.0 <= self.wake_growth <= MAX_NORMAL_GROWTH:
-            raise ConfigError(
-                f"wake_spacing_growth={self.wake_growth!r} is not allowed: need "
-                f"1 <= growth <= {MAX_NORMAL_GROWTH}"
-            )
+        check_wake_spacing_growth(self.wake_growth)  # the finer levels' per-cell q is smaller
         if not 0.0 <= self.entropy_fix < 1.0:
             raise ConfigError(f"entropy_fix={self.entropy_fix!r} is not allowed: need [0, 1)")
         limiter_id(self.limiter)
