@@ -7,14 +7,14 @@ paper's speed-up, Section 5; issue 5 goal: >= 10^4).
                                                  [--cfd-models euler,rans-sa]
 
 Same case for all: hinge FMU (I_H = 0.554, k = 0) + aero FMU at M 0.82, alpha -1 deg,
-delta_start = 4 deg, h = 5e-4 s, Gauss-Seidel (`cosim.buzz.run_buzz`). Time per step is taken
-between the first and the last step (the CFD FMU's grid and steady solution, and the FMU
+delta_start = 4 deg, h = 5e-4 s, Gauss-Seidel (`cosim.coupling.buzz.run_buzz`). Time per step is
+taken between the first and the last step (the CFD FMU's grid and steady solution, and the FMU
 loading, are reported apart as set-up). The ROM: --model, else the shipped default ROM,
 else a synthetic stand-in trained here (10 members, m = n = 30; it says so in the output).
 ROM loops: the pythonfmu hinge with the pythonfmu ROM FMU (`buzzsim cosim --aero rom`), with
 the native C ROM FMU (`buzzsim cosim --rom-native`), and the C hinge with the C ROM FMU
-(`cosim.native_hinge`, `cosim.native_rom`), when a C compiler builds them. CFD: each flow
-model of --cfd-models on --cfd-grid (Euler; URANS-SA, the paper's fidelity, with its
+(`cosim.export.native_hinge`, `cosim.export.native_rom`), when a C compiler builds them. CFD: each
+flow model of --cfd-models on --cfd-grid (Euler; URANS-SA, the paper's fidelity, with its
 line-implicit pseudo-time defaults), 30 sub-iterations at most, a few steps (one run each).
 ROM: median of the repeats, interleaved. The 2 cores are shared with other work: noisy (load
 averages recorded).
@@ -36,7 +36,7 @@ RESULTS_DIR = Path(__file__).resolve().parent / "results"
 
 
 def timed_run(aero_fmu: Path, hinge_fmu: Path, steps: int) -> dict[str, float]:
-    from cosim.buzz import run_buzz
+    from cosim.coupling.buzz import run_buzz
 
     stamps: dict[int, float] = {}
 
@@ -65,7 +65,7 @@ def rom_model(folder: Path, given: Path | None) -> tuple[Path, str]:
         import sys
 
         sys.path.insert(0, str(Path(__file__).resolve().parent))
-        from bench_cosim_rom_fmu import synthetic_rom
+        from rom_cases import synthetic_rom
 
         return (
             synthetic_rom(folder, "ensemble", 30, 10, 10),
@@ -75,9 +75,9 @@ def rom_model(folder: Path, given: Path | None) -> tuple[Path, str]:
 
 def native_fmus(folder: Path, model: Path) -> tuple[Path, Path] | None:
     """The C hinge and ROM FMUs of issue 7 (None without a C compiler)."""
-    from cosim.native_build import NativeBuildError
-    from cosim.native_hinge import build_native_hinge_fmu
-    from cosim.native_rom import build_native_rom_fmu
+    from cosim.export.native_build import NativeBuildError
+    from cosim.export.native_hinge import build_native_hinge_fmu
+    from cosim.export.native_rom import build_native_rom_fmu
 
     try:
         hinge = build_native_hinge_fmu(folder / "hinge_native.fmu")
@@ -98,7 +98,7 @@ def main() -> None:
     parser.add_argument("--cfd-models", default="euler,rans-sa", help="comma-separated")
     args = parser.parse_args()
 
-    from cosim.fmu_build import build_fmu
+    from cosim.export.fmu_build import build_fmu
 
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:

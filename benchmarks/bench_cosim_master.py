@@ -3,8 +3,8 @@
     python3 benchmarks/bench_cosim_master.py [--steps 20000] [--repeats 5]
 
 The loop hinge FMU + linear-aero FMU (3 connections, 5 recorded variables) is run by
-`cosim.master.cosimulate` (Gauss-Seidel, Jacobi, and Gauss-Seidel iterated: get/set FMU state
-per step); then the same FMI calls (per step and FMU: one fmi2SetReal of its inputs, one
+`cosim.coupling.master.cosimulate` (Gauss-Seidel, Jacobi, and Gauss-Seidel iterated: get/set FMU
+state per step); then the same FMI calls (per step and FMU: one fmi2SetReal of its inputs, one
 fmi2DoStep, one fmi2GetReal of its outputs) are made in a bare loop on the same FMUs.
 Overhead = (master - bare) / steps. Median of the repeats; the 2 cores of this machine are
 shared with other work, so timings are noisy.
@@ -27,7 +27,7 @@ RESULTS = Path(__file__).resolve().parent / "results" / "bench_cosim_master.json
 def bare_loop(hinge: Path, aero: Path, steps: int, h: float) -> float:
     """The master's FMI calls without the master (the same batching: per FMU and step one
     fmi2SetReal of its inputs, fmi2DoStep, one fmi2GetReal of its outputs): s per step."""
-    from cosim.fmu_instance import FmuInstance
+    from cosim.coupling.fmu_instance import FmuInstance
 
     with FmuInstance(hinge, "hinge") as fh, FmuInstance(aero, "aero") as fa:
         fh.initialize(0.0)
@@ -53,8 +53,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
 
-    from cosim.fmu_build import build_fmu
-    from cosim.master import Connection, FmuSpec, MasterOptions, cosimulate
+    from cosim.coupling.master import Connection, FmuSpec, MasterOptions, cosimulate
+    from cosim.export.fmu_build import build_fmu
 
     h = 5e-4
     with tempfile.TemporaryDirectory() as tmp:

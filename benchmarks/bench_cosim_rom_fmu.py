@@ -9,10 +9,10 @@ Without --model it uses the shipped default ROM (rom/data, trained on CFD: 10 me
 local models, m = 1, n = 7) when the checkout has it, and trains two synthetic ROMs here (a
 2nd-order nonlinear response, APRBS input): "small" (m = n = 3, 3 members) and "ensemble"
 (m = n = 30, <= 10 local models, 10 members). One step = fmi2SetReal(delta) +
-fmi2DoStep(h = T_s) + fmi2GetReal(C_MH), through `cosim.fmu_instance.FmuInstance`'s scalar
-path (prepared ctypes buffers: what `cosim.master` uses) and, for the pythonfmu FMUs, through
-fmpy's list API (setReal/doStep/getReal). The repeats are interleaved (each round times every
-row once), so the ratios within a run compare like with like under the same load. Median and
+fmi2DoStep(h = T_s) + fmi2GetReal(C_MH), through `cosim.coupling.fmu_instance.FmuInstance`'s scalar
+path (prepared ctypes buffers: what `cosim.coupling.master` uses) and, for the pythonfmu FMUs,
+through fmpy's list API (setReal/doStep/getReal). The repeats are interleaved (each round times
+every row once), so the ratios within a run compare like with like under the same load. Median and
 best of the repeats; the 2 cores are shared with other work: noisy (load averages recorded).
 Writes benchmarks/results/bench_cosim_rom_fmu.json.
 """
@@ -30,27 +30,9 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
+from rom_cases import shipped_rom, synthetic_rom
 
 RESULTS = Path(__file__).resolve().parent / "results" / "bench_cosim_rom_fmu.json"
-
-
-def synthetic_rom(folder: Path, name: str, delays: int, local_models: int, members: int) -> Path:
-    import rom
-
-    u = rom.aprbs(14000, -0.2, 0.15, 5, 200, seed=1)
-    y = np.zeros_like(u)
-    for k in range(2, len(u)):
-        y[k] = 1.6 * y[k - 1] - 0.7 * y[k - 2] - 0.05 * u[k] + 0.03 * u[k - 1] - 0.02 * u[k] ** 2
-    model = rom.NfmMlpRom(
-        input_delays=delays,
-        output_delays=delays,
-        max_local_models=local_models,
-        n_monte_carlo=members,
-        random_state=0,
-    ).fit(u, y, sample_time=5e-4)
-    path = folder / f"{name}.h5"
-    model.save(path)
-    return path
 
 
 def time_stepper(model_path: Path, u: np.ndarray) -> float:
@@ -67,7 +49,7 @@ def time_stepper(model_path: Path, u: np.ndarray) -> float:
 
 def time_fmu(fmu: Path, u: np.ndarray, api: str) -> float:
     """Seconds per step of delta -> C_MH through fmpy, `api` "scalar" or "fmpy-list"."""
-    from cosim.fmu_instance import FmuInstance
+    from cosim.coupling.fmu_instance import FmuInstance
 
     with FmuInstance(fmu, "bench") as inst:
         inst.initialize(0.0)
@@ -95,10 +77,9 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
 
-    from bench_native_rom import shipped_rom
 
-    from cosim.fmu_build import build_fmu
-    from cosim.native_rom import build_native_rom_fmu
+    from cosim.export.fmu_build import build_fmu
+    from cosim.export.native_rom import build_native_rom_fmu
 
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:

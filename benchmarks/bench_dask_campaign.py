@@ -1,12 +1,13 @@
-"""Speed-up of a Dask campaign with 2 local workers against 1 (cosim.campaign, issue 6).
+"""Speed-up of a Dask campaign with 2 local workers against 1 (cosim.study.campaign, issue 6).
 
 Two campaigns of independent tasks, each run on a LocalCluster of 1 and of 2 single-threaded
 workers (both clusters are started and warmed up before the clock starts, and the 1- and
 2-worker runs alternate so that both see the same outside load):
 
 * CFD: ``N_CFD`` forced harmonic runs (coarse grid, k = 0.5 .. 0.8, ``CFD_STEPS`` steps after a
-  steady start of ``STEADY_ITER`` iterations) through `cosim.reproduce_cfd.forced_run`;
-* ROM: the ``N_MC`` Monte-Carlo members of an NFM-MLP ensemble (`cosim.campaign.train_ensemble`)
+  steady start of ``STEADY_ITER`` iterations) through `cosim.study.reproduce_cfd.forced_run`;
+* ROM: the ``N_MC`` Monte-Carlo members of an NFM-MLP ensemble
+(`cosim.study.campaign.train_ensemble`)
   on a synthetic APRBS data set of ``ROM_SAMPLES`` samples with m = n = ``ROM_DELAYS``.
 
 Each is repeated ``REPEATS`` times; the median wall time and the speed-up t(1) / t(2) are
@@ -28,9 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.campaign import dask_executor, map_tasks, train_ensemble
-from cosim.reproduce_cfd import forced_run
-from cosim.reproduce_stages import harmonic_signal
+from cosim.study.campaign import dask_executor, map_tasks, train_ensemble
+from cosim.study.reproduce_cfd import forced_run
+from cosim.study.reproduce_stages import harmonic_signal
 
 N_CFD = 4
 CFD_STEPS = 40

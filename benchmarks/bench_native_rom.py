@@ -10,7 +10,7 @@ configuration, random weights, for timing only; see `paper_size_rom`), plus "shi
 default ROM of rom/data, trained on CFD) when it exists.
 One step = fmi2SetReal(delta) + fmi2DoStep(h = T_s) + fmi2GetReal(C_MH, C_MH_std) in the C
 host (tests/c_host/fmu_host.c, `bench` mode, no Python in the process), and set_scalar +
-do_step + get_scalar through `cosim.fmu_instance.FmuInstance` (fmpy's FMU2Slave, prepared
+do_step + get_scalar through `cosim.coupling.fmu_instance.FmuInstance` (fmpy's FMU2Slave, prepared
 ctypes buffers) for both FMUs. Each model's native outputs are checked against
 `rom.simulate` on the benchmark input (max |difference| / max |C_MH| reported).
 Median of the repeats; the machine's 2 cores are shared with other work, so timings are noisy.
@@ -30,7 +30,7 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
-from bench_cosim_rom_fmu import synthetic_rom  # the same synthetic ROMs as the pythonfmu bench
+from rom_cases import shipped_rom, synthetic_rom  # the same ROMs as the pythonfmu bench
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results" / "bench_native_rom.json"
@@ -84,19 +84,8 @@ def paper_size_rom(folder: Path, small: Path) -> Path:
     return path
 
 
-def shipped_rom() -> Path | None:
-    """The default ROM shipped in rom/data (trained on CFD), if this checkout has it."""
-    from rom.data import default_model_path
-    from rom.errors import RomFileError
-
-    try:
-        return default_model_path()
-    except RomFileError:
-        return None
-
-
 def compile_host(folder: Path) -> Path:
-    from cosim.native_build import fmi_headers_dir
+    from cosim.export.native_build import fmi_headers_dir
 
     exe = folder / "fmu_host"
     subprocess.run(
@@ -124,7 +113,7 @@ def host_steps_per_s(exe: Path, fmu: Path, folder: Path, steps: int) -> float:
 
 def fmpy_run(fmu: Path, u: np.ndarray) -> tuple[float, np.ndarray]:
     """Seconds per step through fmpy (scalar path) and the C_MH outputs."""
-    from cosim.fmu_instance import FmuInstance
+    from cosim.coupling.fmu_instance import FmuInstance
 
     out = np.empty(u.size)
     with FmuInstance(fmu, "bench") as inst:
@@ -159,8 +148,8 @@ def main() -> None:
     args = parser.parse_args()
 
     import rom
-    from cosim.fmu_build import build_fmu
-    from cosim.native_rom import build_native_rom_fmu
+    from cosim.export.fmu_build import build_fmu
+    from cosim.export.native_rom import build_native_rom_fmu
 
     rows: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as tmp:

@@ -1,5 +1,5 @@
 """`python -m cosim` runs the buzzsim CLI."""
 
-from cosim.cli import main
+from cosim.cli.main import main
 
 main()

@@ -3,8 +3,8 @@
     I_H delta'' + k delta = M_H,   M_H = C_MH q_inf c_ref^2
 
 Input C_MH is held over each communication step and the oscillator is integrated exactly for
-that held moment (`cosim.hinge_dynamics.hinge_step`); outputs delta, delta_dot at the end of
-the step and M_H = C_MH q_inf c_ref^2 of the current input (direct feedthrough).
+that held moment (`cosim.coupling.hinge_dynamics.hinge_step`); outputs delta, delta_dot at the end
+of the step and M_H = C_MH q_inf c_ref^2 of the current input (direct feedthrough).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pythonfmu import Fmi2Causality, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial
 
-from cosim.hinge_dynamics import check_hinge_parameters, hinge_step
+from cosim.coupling.hinge_dynamics import check_hinge_parameters, hinge_step
 from fmu_sources.slave_base import BuzzSlave, SiReal
 
 

@@ -2,8 +2,8 @@
 
 The law is the string parameter `kind` (chosen at build time, `buzzsim fmu build signal`);
 the table of `kind = "table"` is `resources/table.csv` (time s, delta rad). The laws are in
-`cosim.signals`; the law is fixed by the parameters, so the FMU state is the variables alone.
-Outputs at the end of each step: delta(t_{n+1}) and delta_dot(t_{n+1}).
+`cosim.coupling.signals`; the law is fixed by the parameters, so the FMU state is the variables
+alone. Outputs at the end of each step: delta(t_{n+1}) and delta_dot(t_{n+1}).
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 
 from pythonfmu.default_experiment import DefaultExperiment
 
-from cosim import signals
+from cosim.coupling import signals
 from fmu_sources.slave_base import BuzzSlave
 from solver.errors import ConfigError
 

@@ -14,7 +14,7 @@ Rules kept here once for all slaves (pythonfmu 0.7 facts, issue 5):
   `set_internal_state`), deep-copied both ways, serialized with pickle (so deserialize only
   states you made: a checkpoint file is trusted code).
 * Parameter start values come from ``parameters.json`` in the FMU resources, written by
-  `cosim.fmu_build` when the FMU is built, so the modelDescription start values are the
+  `cosim.export.fmu_build` when the FMU is built, so the modelDescription start values are the
   values the slave really starts with.
 """
 
@@ -40,7 +40,7 @@ class SiReal(Real):
     """A pythonfmu `Real` that declares its SI unit (pythonfmu 0.7 writes none).
 
     The unit names are defined in the modelDescription's UnitDefinitions by
-    `cosim.fmu_build.patch_model_description`.
+    `cosim.export.fmu_build.patch_model_description`.
     """
 
     def __init__(self, name: str, unit: str, **kwargs: Any) -> None:

@@ -452,4 +452,4 @@ class NfmMlpRom:
         """Read a model written by :meth:`save`; it simulates bit-identically."""
         from rom.persistence import load_model
 
-        return load_model(Path(path))
+        return load_model(Path(path), cls)

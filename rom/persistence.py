@@ -41,7 +41,7 @@ history held at u_0 and the output history at each member's steady NFM output fo
 
 Root attributes: ``format`` = "buzzsim-rom-nfm-mlp", ``format_version`` = 1, ``mlp_hidden``
 (H1, H2; (0, 0) without MLP), ``premise`` (names), the provenance of
-:func:`cosim.provenance.write_provenance` with the hyperparameters as ``settings``.
+:func:`solver.provenance.write_provenance` with the hyperparameters as ``settings``.
 """
 
 from __future__ import annotations
@@ -64,10 +64,8 @@ FORMAT_VERSION = 1
 
 def save_model(model, path: Path) -> None:
     """Write a trained :class:`rom.NfmMlpRom` (see the module docstring for the layout)."""
-    from cosim.provenance import write_provenance
-    from rom.model import NfmMlpRom
+    from solver.provenance import write_provenance
 
-    assert isinstance(model, NfmMlpRom)
     cfg, members = model._config, model.members_
     n_members, n_max = len(members), int(model.n_local_models_.max())
     hidden = cfg.hidden if cfg.hidden is not None else (0, 0)
@@ -134,9 +132,10 @@ def _read(f: h5py.File, path: Path, name: str, shape: tuple, dtype: type) -> np.
     return arr
 
 
-def load_model(path: Path):
-    """Read and validate a model file; raise RomFileError naming what is wrong."""
-    from rom.model import NfmMlpRom
+def load_model(path: Path, model_class: type):
+    """Read and validate a model file into a new ``model_class`` (:class:`rom.NfmMlpRom`, which
+    passes itself, so this module does not import it); raise RomFileError naming what is wrong.
+    """
     from rom.training import MemberConfig
 
     try:
@@ -228,7 +227,7 @@ def load_model(path: Path):
                 val_mse=float("nan"),
             )
         members.append(RomMember(nfm, mlp_i))
-    model = NfmMlpRom(
+    model = model_class(
         m,
         n,
         mlp_hidden=(h1, h2) if h1 else None,

@@ -4,9 +4,9 @@
     buzzsim cfd forced --signal aprbs.csv --t-end 3.0 -o train.h5
 
 Columns ``t,delta_deg`` (s, deg) at t_k = k dt; the signal is
-`cosim.reproduce_stages.training_signal` (levels within +-delta_max, holds of min_hold..max_hold
-steps, ramps of at most max_rate deg per step, a first hold at 0 deg); see its docstring for
-how the time scales follow from the buzz period.
+`cosim.study.reproduce_stages.training_signal` (levels within +-delta_max, holds of
+min_hold..max_hold steps, ramps of at most max_rate deg per step, a first hold at 0 deg); see its
+docstring for how the time scales follow from the buzz period.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.reproduce_stages import training_signal
+from cosim.study.reproduce_stages import training_signal
 
 
 def main() -> None:

@@ -9,7 +9,7 @@ under the given folder (the default `PaperStudy`, or the sizes given as options)
   residual drops; gzip) with the stage's provenance, CFD configuration and solver fingerprint;
 * rom/data/buzzsim_default_rom.h5: the model file (`rom.NfmMlpRom.save` layout), plus
   attributes naming the data it was trained on, its training fit factor and the largest
-  |delta| it saw (``training_delta_max``, rad: `cosim.demo` analyses only within it).
+  |delta| it saw (``training_delta_max``, rad: `cosim.study.demo` analyses only within it).
 
 It checks that the shipped model loads and simulates the training signal exactly as the
 pipeline's model does.
@@ -25,8 +25,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from cosim.reproduce_paper import PaperStudy, paper_pipeline
-from cosim.reproduce_stages import model_path
+from cosim.study.paper_study import PaperStudy, paper_pipeline
+from cosim.study.reproduce_stages import model_path
 from rom.data import DATA_DIR, DEFAULT_MODEL, DEFAULT_TRAINING_DATA
 
 PROVENANCE = ("code_version", "date", "command", "python", "solver_fingerprint", "key", "stage")

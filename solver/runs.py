@@ -10,7 +10,7 @@ Every run writes a results HDF5 file:
   ``yplus_max``);
 * group ``steady``: the steady residual history of the initial solution;
 * root attributes ``CL``, ``CD``, ``CM``, ``CMH`` (final values) and the provenance
-  (`cosim.provenance.write_provenance`: every effective setting, `FreeStream.as_dict()`, grid
+  (`solver.provenance.write_provenance`: every effective setting, `FreeStream.as_dict()`, grid
   spec and quality, the motion).
 
 Long runs checkpoint every `checkpoint_every` steps (`CfdStepper.save_checkpoint`, with the
@@ -31,10 +31,10 @@ from typing import Any, Protocol
 import h5py
 import numpy as np
 
-from cosim.provenance import write_provenance
 from solver.aeroelastic import FreeAileron
 from solver.errors import ConfigError, DivergenceError
 from solver.loads import surface_cp
+from solver.provenance import write_provenance
 from solver.stepper import CfdConfig, CfdStepper
 
 HISTORY_KEYS = ("t", "delta", "CL", "CD", "CM", "CMH", "subiterations", "residual_drop")

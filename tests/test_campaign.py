@@ -1,4 +1,4 @@
-"""Campaigns on Dask (cosim.campaign): tasks come back in order with the results of the plain
+"""Campaigns on Dask (cosim.study.campaign): tasks come back in order with the results of the plain
 loop, on a real LocalCluster; Monte-Carlo members trained as tasks give exactly the ensemble
 that rom.NfmMlpRom.fit trains; a wrong scheduler address is a clear error."""
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import rom
-from cosim.campaign import dask_executor, map_tasks, train_ensemble
-from cosim.reproduce_stages import harmonic_signal
+from cosim.study.campaign import dask_executor, map_tasks, train_ensemble
+from cosim.study.reproduce_stages import harmonic_signal
 from rom.systems import hammerstein
 from solver.errors import ConfigError
 

@@ -7,7 +7,7 @@ import sys
 import pytest
 from typer.testing import CliRunner
 
-from cosim.cli import GROUPS, app
+from cosim.cli.main import GROUPS, app
 
 runner = CliRunner()
 

@@ -12,9 +12,9 @@ moment predicted at mid-step is second order for Gauss-Seidel and the iterated c
 import numpy as np
 import pytest
 
-from cosim.fmu_build import build_fmu
-from cosim.hinge_dynamics import damped_free_response
-from cosim.master import Connection, FmuSpec, MasterOptions, cosimulate
+from cosim.coupling.hinge_dynamics import damped_free_response
+from cosim.coupling.master import Connection, FmuSpec, MasterOptions, cosimulate
+from cosim.export.fmu_build import build_fmu
 
 I_H, Q, A, B, D0 = 0.554, 47.5e3, 0.05, 1e-4, 0.07
 STEPS = (4e-4, 2e-4, 1e-4)
@@ -67,7 +67,7 @@ def errors(
 
 
 def test_linear_aero_fmu_validates(loop) -> None:
-    from cosim.fmu_build import validate
+    from cosim.export.fmi import validate
 
     fmus, _ = loop
     assert [validate(f.path) for f in fmus] == [[], []]

@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from cosim import signals
-from cosim.cli import app
-from cosim.config import load_config, parse_config
-from cosim.fmu_build import build_fmu, validate
-from cosim.master import Connection, FmuSpec, MasterOptions, cosimulate
-from cosim.results import read_hdf5, write_csv, write_hdf5
+from cosim.cli.main import app
+from cosim.coupling import signals
+from cosim.coupling.config import load_config, parse_config
+from cosim.coupling.master import Connection, FmuSpec, MasterOptions, cosimulate
+from cosim.coupling.results import read_hdf5, write_csv, write_hdf5
+from cosim.export.fmi import validate
+from cosim.export.fmu_build import build_fmu
 from solver.errors import ConfigError
 
 
@@ -185,7 +186,7 @@ def test_checkpoint_and_resume_give_the_uninterrupted_run(fmus, tmp_path) -> Non
     np.testing.assert_array_equal(resumed["hinge.delta"], full["hinge.delta"])
     np.testing.assert_array_equal(resumed["aero.C_MH"], full["aero.C_MH"])
     with pytest.raises(ConfigError, match="another run"):
-        from cosim.checkpoint import read_checkpoint
+        from cosim.coupling.checkpoint import read_checkpoint
 
         other = cosimulate(*loop(fmus, I_H=0.6), MasterOptions(t_end=0.002, step=1e-3))
         read_checkpoint(ckpt, other.settings)

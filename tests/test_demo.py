@@ -1,5 +1,5 @@
-"""`buzzsim demo` (cosim.demo): the ROM FMU in the buzz loop answers exactly as the ROM does to
-the deflection history the loop produced; the hinge obeys eq. 4 for the recorded moments; the
+"""`buzzsim demo` (cosim.study.demo): the ROM FMU in the buzz loop answers exactly as the ROM does
+to the deflection history the loop produced; the hinge obeys eq. 4 for the recorded moments; the
 outputs are written; a missing shipped model is a clear error.
 
 A small synthetic stand-in ROM (trained on a known linear system) keeps the test fast and
@@ -16,9 +16,9 @@ import pytest
 from typer.testing import CliRunner
 
 import rom
-from cosim.cli import app
-from cosim.demo import run_demo
-from cosim.paper_reference import INERTIA
+from cosim.cli.main import app
+from cosim.study.demo import run_demo
+from cosim.study.paper_reference import INERTIA
 from rom.systems import arx
 from solver.freestream import FreeStream
 

@@ -6,10 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from cosim.fmu_build import build_fmu, validate
-from cosim.fmu_instance import FmuCallError, FmuInstance
-from cosim.hinge_dynamics import hinge_step
-from cosim.master import Connection, FmuSpec, MasterOptions, cosimulate
+from cosim.coupling.fmu_instance import FmuCallError, FmuInstance
+from cosim.coupling.hinge_dynamics import hinge_step
+from cosim.coupling.master import Connection, FmuSpec, MasterOptions, cosimulate
+from cosim.export.fmi import validate
+from cosim.export.fmu_build import build_fmu
 from tests.fmu_state_check import assert_state_round_trip
 
 DELTA0 = math.radians(4.0)
@@ -157,7 +158,7 @@ def test_cfd_fmu_state_round_trip_holds_the_flow_field(fmus) -> None:
 def test_buzzsim_cosim_passes_the_cfd_model_to_the_fmu(tmp_path, monkeypatch) -> None:
     from typer.testing import CliRunner
 
-    from cosim.cli import app
+    from cosim.cli.main import app
 
     monkeypatch.setenv("BUZZSIM_CACHE", str(tmp_path / "cache"))
     args = ["cosim", "--aero", "cfd", "--cfd-model", "rans-x", "--t-end", "0.001"]

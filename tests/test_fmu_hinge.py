@@ -7,9 +7,10 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from cosim.fmu_build import build_fmu, validate
-from cosim.fmu_instance import FmuCallError, FmuInstance
-from cosim.hinge_dynamics import hinge_step
+from cosim.coupling.fmu_instance import FmuCallError, FmuInstance
+from cosim.coupling.hinge_dynamics import hinge_step
+from cosim.export.fmi import validate
+from cosim.export.fmu_build import build_fmu
 from solver.errors import ConfigError
 
 I_H = 0.554  # kg m^2, Zahn & Breitsamter 2020, Section 4.2.2
@@ -119,7 +120,7 @@ def test_bad_inertia_is_an_fmi_error_naming_the_value(hinge_fmu: str) -> None:
 
 
 def test_check_of_parameters_names_the_allowed_range() -> None:
-    from cosim.hinge_dynamics import check_hinge_parameters
+    from cosim.coupling.hinge_dynamics import check_hinge_parameters
 
     with pytest.raises(ConfigError, match=r"k=-2\.0 N m/rad .* need k >= 0"):
         check_hinge_parameters(I_H, -2.0)
@@ -129,7 +130,7 @@ def test_check_of_parameters_names_the_allowed_range() -> None:
 
 
 def test_damped_closed_form_solves_its_ode() -> None:
-    from cosim.hinge_dynamics import damped_free_response
+    from cosim.coupling.hinge_dynamics import damped_free_response
 
     inertia, damping, stiffness = 0.554, 4.75, 2375.0
     t = np.linspace(0.0, 0.3, 30001)

@@ -7,10 +7,11 @@ import numpy as np
 import pytest
 
 import rom
-from cosim.fmu_build import build_fmu, validate
-from cosim.fmu_instance import FmuCallError, FmuInstance
-from cosim.hinge_dynamics import hinge_step
-from cosim.master import Connection, FmuSpec, MasterOptions, cosimulate
+from cosim.coupling.fmu_instance import FmuCallError, FmuInstance
+from cosim.coupling.hinge_dynamics import hinge_step
+from cosim.coupling.master import Connection, FmuSpec, MasterOptions, cosimulate
+from cosim.export.fmi import validate
+from cosim.export.fmu_build import build_fmu
 from tests.fmu_state_check import assert_state_round_trip
 
 DT = 5e-4
@@ -170,8 +171,8 @@ def test_rom_fmu_state_round_trip_holds_the_delay_lines(model_and_fmus) -> None:
 def test_buzzsim_cosim_aero_rom_from_the_cli(model_and_fmus, tmp_path, monkeypatch) -> None:
     from typer.testing import CliRunner
 
-    from cosim.cli import app
-    from cosim.results import read_hdf5
+    from cosim.cli.main import app
+    from cosim.coupling.results import read_hdf5
 
     _, fmu, *_ = model_and_fmus
     monkeypatch.setenv("BUZZSIM_CACHE", str(tmp_path / "cache"))
@@ -206,8 +207,8 @@ def test_buzzsim_cosim_rom_native_runs_the_c_fmu_of_the_same_model(
 ) -> None:
     from typer.testing import CliRunner
 
-    from cosim.cli import app
-    from cosim.results import read_hdf5
+    from cosim.cli.main import app
+    from cosim.coupling.results import read_hdf5
     from solver.freestream import FreeStream
 
     model, fmu, *_ = model_and_fmus
@@ -230,7 +231,7 @@ def test_buzzsim_cosim_rom_native_runs_the_c_fmu_of_the_same_model(
 def test_rom_native_with_an_fmu_file_is_an_error_naming_it(tmp_path) -> None:
     from typer.testing import CliRunner
 
-    from cosim.cli import app
+    from cosim.cli.main import app
 
     args = ["cosim", "--rom", "given.fmu", "--rom-native", "--no-progress"]
     result = CliRunner().invoke(app, [*args, "-o", str(tmp_path / "r.h5")])
@@ -265,7 +266,7 @@ def test_fmu_build_rom_without_model_embeds_the_shipped_rom(tmp_path) -> None:
 
     from typer.testing import CliRunner
 
-    from cosim.cli import app
+    from cosim.cli.main import app
     from rom.data import default_model_path
 
     out = tmp_path / "default_rom.fmu"

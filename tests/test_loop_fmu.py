@@ -10,10 +10,10 @@ import pytest
 from native_tiny_rom import SAMPLE_TIME as DT
 from native_tiny_rom import train_tiny_rom
 
-from cosim.buzz import run_buzz
-from cosim.fmu_build import validate
-from cosim.loop_fmu import build_loop_fmu
-from cosim.native_rom import build_native_rom_fmu
+from cosim.coupling.buzz import run_buzz
+from cosim.export.fmi import validate
+from cosim.export.loop_fmu import build_loop_fmu
+from cosim.export.native_rom import build_native_rom_fmu
 from solver.errors import ConfigError
 from solver.freestream import FreeStream
 

@@ -13,8 +13,8 @@ from native_tiny_rom import SAMPLE_TIME as DT
 from native_tiny_rom import train_tiny_rom
 
 import rom
-from cosim.native_build import fmi_headers_dir
-from cosim.native_rom import MODEL_IDENTIFIER, build_native_rom_fmu
+from cosim.export.native_build import fmi_headers_dir
+from cosim.export.native_rom import MODEL_IDENTIFIER, build_native_rom_fmu
 
 HOST_SOURCE = Path(__file__).parent / "c_host" / "fmu_host.c"
 

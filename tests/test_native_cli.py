@@ -5,8 +5,8 @@ import pytest
 from native_tiny_rom import train_tiny_rom
 from typer.testing import CliRunner
 
-from cosim.cli import app
-from cosim.fmu_build import validate
+from cosim.cli.main import app
+from cosim.export.fmi import validate
 
 runner = CliRunner()
 

@@ -1,4 +1,4 @@
-"""The native (C) hinge FMU: the exact held-moment step of eq. 4 (`cosim.hinge_dynamics`),
+"""The native (C) hinge FMU: the exact held-moment step of eq. 4 (`cosim.coupling.hinge_dynamics`),
 outputs already defined in initialization mode, bad parameters as FMI errors, and the buzz
 loop with it equal to the loop with the pythonfmu hinge FMU."""
 
@@ -6,12 +6,13 @@ import numpy as np
 import pytest
 from native_tiny_rom import train_tiny_rom
 
-from cosim.buzz import run_buzz
-from cosim.fmu_build import build_fmu, validate
-from cosim.fmu_instance import FmuCallError, FmuInstance
-from cosim.hinge_dynamics import hinge_step
-from cosim.native_hinge import build_native_hinge_fmu
-from cosim.native_rom import build_native_rom_fmu
+from cosim.coupling.buzz import run_buzz
+from cosim.coupling.fmu_instance import FmuCallError, FmuInstance
+from cosim.coupling.hinge_dynamics import hinge_step
+from cosim.export.fmi import validate
+from cosim.export.fmu_build import build_fmu
+from cosim.export.native_hinge import build_native_hinge_fmu
+from cosim.export.native_rom import build_native_rom_fmu
 from solver.errors import ConfigError
 
 

@@ -13,10 +13,11 @@ from native_tiny_rom import SAMPLE_TIME as DT
 from native_tiny_rom import train_tiny_rom
 
 import rom
-from cosim.fmu_build import build_fmu, validate
-from cosim.fmu_instance import FmuCallError, FmuInstance
-from cosim.native_build import NativeBuildError
-from cosim.native_rom import build_native_rom_fmu
+from cosim.coupling.fmu_instance import FmuCallError, FmuInstance
+from cosim.export.fmi import validate
+from cosim.export.fmu_build import build_fmu
+from cosim.export.native_build import NativeBuildError
+from cosim.export.native_rom import build_native_rom_fmu
 
 
 @pytest.fixture(scope="module")

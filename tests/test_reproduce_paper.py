@@ -10,7 +10,8 @@ import h5py
 import numpy as np
 import pytest
 
-from cosim.reproduce_paper import PaperStudy, harmonic_name, paper_pipeline, reproduce_paper
+from cosim.study.paper_study import PaperStudy, harmonic_name, paper_pipeline
+from cosim.study.reproduce_paper import reproduce_paper
 
 pytestmark = pytest.mark.slow
 

@@ -1,4 +1,4 @@
-"""The resumable pipeline (cosim.reproduce): cache keys, skipping finished stages, resuming
+"""The resumable pipeline (cosim.study.reproduce): cache keys, skipping finished stages, resuming
 from a checkpoint after a crash, failure propagation, concurrent execution.
 
 The stages here are small synthetic functions (module level, so an executor can run them);
@@ -15,7 +15,7 @@ import h5py
 import numpy as np
 import pytest
 
-from cosim.reproduce import Pipeline, Stage, stage_key
+from cosim.study.reproduce import Pipeline, Stage, stage_key
 from solver.errors import ConfigError
 
 

@@ -8,7 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 import rom
-from cosim.cli import app
+from cosim.cli.main import app
 from rom import systems
 
 runner = CliRunner()

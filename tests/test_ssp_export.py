@@ -1,7 +1,7 @@
 """SSP export: the package validates against fmpy's SSP 1.0 schemas, carries the FMUs,
 connections and parameter values of the TOML configuration, and `fmpy.ssp.simulate_ssp`
 runs it to our master's Jacobi result (exactly where the coupled values start at 0, which is
-where fmpy 0.3.32 starts every connection; see `cosim.ssp_export`)."""
+where fmpy 0.3.32 starts every connection; see `cosim.coupling.ssp_export`)."""
 
 import zipfile
 
@@ -10,10 +10,10 @@ import pytest
 from native_tiny_rom import SAMPLE_TIME as DT
 from native_tiny_rom import train_tiny_rom
 
-from cosim.config import load_config
-from cosim.fmu_instance import FmuInstance
-from cosim.master import cosimulate
-from cosim.ssp_export import export_ssp, validate_xml
+from cosim.coupling.config import load_config
+from cosim.coupling.fmu_instance import FmuInstance
+from cosim.coupling.master import cosimulate
+from cosim.coupling.ssp_export import export_ssp, validate_xml
 from solver.errors import ConfigError
 
 ROM_CASE = """

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.hinge_dynamics import damped_free_response
+from cosim.coupling.hinge_dynamics import damped_free_response
 
 HERE = Path(__file__).resolve().parent
 I_H, Q, A, B, D0 = 0.554, 47.5e3, 0.05, 1e-4, 0.07
@@ -43,8 +43,8 @@ def _pyplot():
 
 
 def coupling() -> None:
-    from cosim.fmu_build import build_fmu
-    from cosim.master import Connection, FmuSpec, MasterOptions, cosimulate
+    from cosim.export.fmu_build import build_fmu
+    from cosim.coupling.master import Connection, FmuSpec, MasterOptions, cosimulate
 
     steps = [8e-4, 4e-4, 2e-4, 1e-4]
     cases = {  # label: (scheme, iterate, hold of C_MH)
@@ -123,9 +123,9 @@ def coupling() -> None:
 def cfd(t_end: float = 0.1) -> None:
     import h5py
 
-    from cosim.buzz import run_buzz
-    from cosim.fmu_build import build_fmu
-    from cosim.provenance import write_provenance
+    from cosim.coupling.buzz import run_buzz
+    from cosim.export.fmu_build import build_fmu
+    from solver.provenance import write_provenance
     from solver.aeroelastic import FreeAileron
     from solver.freestream import FreeStream
     from solver.stepper import CfdConfig, CfdStepper

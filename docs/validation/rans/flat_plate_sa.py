@@ -117,7 +117,7 @@ def main() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from cosim.provenance import write_provenance
+    from solver.provenance import write_provenance
 
     results = [solve_plate(int(v), args.iters) for v in args.levels.split(",")]
     rows = [

@@ -1,0 +1,208 @@
+"""`buzzsim cosim`: co-simulate the buzz loop, or any loop described in a TOML file.
+
+    buzzsim cosim --aero rom --rom rom.h5 --mach 0.82 --delta-start 4 --t-end 0.5 -o run.h5
+    buzzsim cosim --aero rom --rom-native -o run.h5      # the ROM as a plain C FMU (fastest)
+    buzzsim cosim --aero cfd --cfd-grid coarse --mach 0.82 --alpha -1 -o run_cfd.h5
+    buzzsim cosim --aero cfd --cfd-model rans-sa -o run_rans.h5
+    buzzsim cosim run examples/buzz_rom.toml
+    buzzsim cosim export examples/buzz_rom.toml -o buzz.ssp
+
+The options map onto `cosim.coupling.buzz.run_buzz` (the aero FMU is built from --rom
+[--rom-native] / the CFD options, once, into the buzzsim cache). Results: HDF5 (-o) with
+provenance, CSV and PNG beside it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+app = typer.Typer(
+    help="Co-simulate the buzz loop with CFD or ROM aerodynamics.",
+    invoke_without_command=True,
+)
+
+
+def _console():
+    from rich.console import Console
+
+    return Console()
+
+
+def _aero_fmu(aero: str, rom: Path | None, cfd: dict, rom_native: bool = False) -> Path:
+    """The aero FMU of the options: a given ROM .fmu as it is; a ROM .h5 (default: the shipped
+    one) as the pythonfmu ROM FMU or, with rom_native, the plain C one; or the CFD FMU."""
+    from cosim.export.cache import cached_fmu, cached_native_rom_fmu, default_cache_dir
+    from solver.errors import ConfigError
+
+    if aero == "rom":
+        if rom is None:
+            from rom.data import default_model_path
+
+            rom = default_model_path()
+        if rom.suffix == ".fmu":
+            if rom_native:
+                raise ConfigError(
+                    f"--rom-native builds the C FMU of a ROM .h5 file; {str(rom)!r} is an FMU "
+                    "already: give the .h5 or drop --rom-native"
+                )
+            return rom
+        if rom_native:
+            return cached_native_rom_fmu(rom, default_cache_dir())
+        return cached_fmu("rom", default_cache_dir(), resources={"rom_model.h5": rom})
+    if aero == "cfd":
+        return cached_fmu("cfd", default_cache_dir(), parameters=cfd)
+    raise ConfigError(f"--aero {aero!r} is not known: choose rom or cfd")
+
+
+def _report(result, analysis, written) -> None:
+    console = _console()
+    colour = {"completed": "green", "interrupted": "yellow"}.get(result.status, "red")
+    n = len(result.time) - 1
+    console.print(
+        f"[{colour}]{result.status}[/{colour}]: {n} steps in {result.wall_time:.2f} s "
+        f"wall {result.message}"
+    )
+    for warning in result.warnings:
+        console.print(f"[yellow]warning:[/yellow] {warning}")
+    if analysis is not None:
+        console.print(analysis.summary())
+    for path in written:
+        console.print(f"wrote {path}")
+
+
+@app.callback()
+def cosim(
+    ctx: typer.Context,
+    aero: str = typer.Option("rom", help="Aerodynamics: rom or cfd."),
+    rom: Annotated[
+        Path | None,
+        typer.Option(help="Trained ROM: FILE.h5 or FILE.fmu (default: the shipped ROM)."),
+    ] = None,
+    rom_native: bool = typer.Option(
+        False, help="Run a ROM .h5 as the plain C FMU (2-3x the steps/s of the Python one)."
+    ),
+    mach: float = typer.Option(0.82, help="Free-stream Mach number."),
+    alpha: float = typer.Option(-1.0, help="Angle of attack, deg (CFD)."),
+    delta_start: float = typer.Option(4.0, help="Initial deflection, deg (> 0 TE up)."),
+    t_end: float = typer.Option(0.5, help="End time, s."),
+    step: float | None = typer.Option(
+        None, help="Communication step, s (default: the aero FMU's)."
+    ),
+    inertia: float = typer.Option(0.554, help="I_H, kg m^2 per m of span."),
+    stiffness: float = typer.Option(0.0, help="k, N m/rad per m of span."),
+    scheme: str = typer.Option("gauss-seidel", help="gauss-seidel or jacobi."),
+    iterate: bool = typer.Option(False, help="Strong coupling: iterate each step."),
+    tolerance: float = typer.Option(1e-10, help="Convergence of --iterate."),
+    moment_hold: str = typer.Option(
+        "value", help="C_MH the hinge holds per step: value (1st order) or midpoint (2nd)."
+    ),
+    cfd_model: str = typer.Option("euler", help="CFD flow model: euler or rans-sa (URANS-SA)."),
+    cfd_grid: str = typer.Option("coarse", help="CFD grid level."),
+    cfd_airfoil: str = typer.Option("naca651213", help="CFD airfoil."),
+    cfd_limiter: str = typer.Option("van_albada", help="CFD MUSCL limiter."),
+    cfd_subiter: int = typer.Option(30, help="CFD dual-time sub-iterations per step (max)."),
+    cfd_dt: float = typer.Option(5e-4, help="CFD physical time step, s."),
+    output: Annotated[Path, typer.Option("-o", "--output", help="Result HDF5.")] = Path("run.h5"),
+    csv: bool = typer.Option(True, help="Also write OUTPUT.csv."),
+    plot: bool = typer.Option(True, help="Also write OUTPUT.png."),
+    progress: bool = typer.Option(True, help="Show a progress bar."),
+    checkpoint_every: int = typer.Option(
+        0, help="Checkpoint OUTPUT.ckpt.h5 every N steps (0: only on Ctrl-C)."
+    ),
+    resume: bool = typer.Option(False, help="Continue from OUTPUT.ckpt.h5 if it exists."),
+) -> None:
+    """Buzz co-simulation: hinge FMU (eq. 4) + ROM or CFD FMU; `run CONFIG.toml` for others."""
+    if ctx.invoked_subcommand is not None:
+        return
+    from cosim.cli.progress import progress_bar
+    from cosim.coupling.buzz import run_buzz
+    from cosim.coupling.fmu_instance import FmuCallError
+    from cosim.coupling.runner import analyze_result, save_outputs
+    from cosim.export.fmu_build import FmuBuildError
+    from cosim.export.native_build import NativeBuildError
+    from rom.errors import RomFileError
+    from solver.errors import ConfigError
+
+    settings = {k: (str(v) if isinstance(v, Path) else v) for k, v in ctx.params.items()}
+    try:
+        cfd = {
+            "model": cfd_model,
+            "airfoil": cfd_airfoil,
+            "mach": mach,
+            "alpha_deg": alpha,
+            "grid": cfd_grid,
+            "limiter": cfd_limiter,
+            "subiter_max": float(cfd_subiter),
+            "dt": cfd_dt,
+        }
+        aero_fmu = _aero_fmu(aero, rom, cfd, rom_native)
+        with progress_bar(f"{aero} buzz", progress) as on_step:
+            result = run_buzz(
+                aero_fmu,
+                mach=mach,
+                delta_start_deg=delta_start,
+                t_end=t_end,
+                step=step,
+                inertia=inertia,
+                stiffness=stiffness,
+                scheme=scheme,
+                iterate=iterate,
+                tolerance=tolerance,
+                moment_hold=moment_hold,
+                on_step=on_step,
+                checkpoint=output.with_suffix(".ckpt.h5"),
+                checkpoint_every=checkpoint_every,
+                resume=resume,
+            )
+    except (ConfigError, FmuBuildError, FmuCallError, NativeBuildError, RomFileError) as exc:
+        _console().print(f"[red]error:[/red] {exc}")
+        raise typer.Exit(code=1) from exc
+    if result.status == "completed":
+        output.with_suffix(".ckpt.h5").unlink(missing_ok=True)
+    analysis = analyze_result(result, delta="hinge.delta", c_mh="aero.C_MH", mach=mach)
+    written = save_outputs(
+        result,
+        hdf5=output,
+        csv=output.with_suffix(".csv") if csv else None,
+        plot=output.with_suffix(".png") if plot else None,
+        analysis=analysis,
+        settings={"cli": settings, "aero_fmu": str(aero_fmu)},
+    )
+    _report(result, analysis, written)
+    if result.status != "completed":
+        raise typer.Exit(code=1)
+
+
+@app.command("run")
+def run_command(
+    config: Annotated[Path, typer.Argument(help="TOML configuration (cosim/coupling/config.py).")],
+    progress: bool = typer.Option(True, help="Show a progress bar."),
+    resume: bool = typer.Option(False, help="Continue from the output's checkpoint if it exists."),
+) -> None:
+    """Co-simulate the FMUs, parameters and connections of a TOML configuration."""
+    from cosim.cli.progress import progress_bar
+    from cosim.coupling.config import load_config
+    from cosim.coupling.fmu_instance import FmuCallError
+    from cosim.coupling.runner import run_config
+    from cosim.export.fmu_build import FmuBuildError
+    from solver.errors import ConfigError
+
+    try:
+        cfg = load_config(config)
+        with progress_bar(config.stem, progress) as on_step:
+            result, analysis, written = run_config(cfg, on_step=on_step, resume=resume)
+    except (ConfigError, FmuBuildError, FmuCallError, KeyError) as exc:
+        _console().print(f"[red]error:[/red] {exc}")
+        raise typer.Exit(code=1) from exc
+    _report(result, analysis, written)
+    if result.status != "completed":
+        raise typer.Exit(code=1)
+
+
+# SSP 1.0 export of a TOML configuration (cosim/cli/native_cli.py)
+from cosim.cli.native_cli import export_command  # noqa: E402
+
+app.command("export")(export_command)

@@ -1,0 +1,259 @@
+"""The trained NFM-MLP ROM as a native FMI 2.0 co-simulation FMU: plain C, no Python at run
+time, for system simulators (Simulink, Dymola, OpenModelica, Amesim, ...).
+
+    build_native_rom_fmu("rom.h5", "rom_native.fmu")     # buzzsim fmu build rom --native
+
+The model file (layout: `rom.persistence`) is read and validated by `rom.NfmMlpRom.load`; its
+arrays become the constants of a generated ``rom_weights.h``; ``rom_model.c`` (a port of
+`rom.kernels.ensemble_step` with the same floating-point operations in the same order) and
+``fmi2_slave.c`` (the FMI 2.0 interface) are compiled with the system C compiler
+(`cosim.export.native_build`). The FMU has the variables, units, DefaultExperiment and sample-time
+rule of the pythonfmu ROM FMU (`fmu_sources/buzzsim_rom_fmu.py`):
+
+* input ``delta`` (rad), outputs ``C_MH`` (ensemble mean) and ``C_MH_std`` (ensemble
+  population standard deviation), value references 0, 1, 2;
+* discrete time with the ROM's sample time T_s (DefaultExperiment stepSize); a communication
+  step h must be n T_s (n >= 1, to a relative 1e-9), else fmi2DoStep returns fmi2Error with a
+  message in the FMI log; each of the n samples takes the held input;
+* at initialization the outputs are those of sample 0 for delta(t_0) (delay lines at rest),
+  and in initialization mode they are already available for the current input;
+* one fmi2Warning (status and log) when delta first leaves the training range recorded in
+  the file (``training_delta_max``), as the pythonfmu ROM FMU logs;
+* full FMU state (delay lines, counters): get/set/serialize.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from cosim.export.native_build import (
+    TEMPLATES_DIR,
+    NativeBuildError,
+    Variable,
+    build_native_fmu,
+    c_string,
+    check_platform,
+    content_guid,
+)
+
+MODEL_IDENTIFIER = "BuzzsimRomNative"
+C_FILES = ("fmi2_slave.c", "rom_model.c")
+TEMPLATE_FILES = ("fmi2_slave.c", "buzz_model.h", "rom_model.c")
+VARIABLES = (
+    Variable("delta", "input", "rad", "aileron deflection, held over the step", 0.0),
+    Variable("C_MH", "output", "1", "hinge moment coefficient, ensemble mean"),
+    Variable("C_MH_std", "output", "1", "ensemble standard deviation of C_MH"),
+)
+
+
+def read_rom_arrays(path: str | Path) -> dict[str, np.ndarray | float | int]:
+    """The arrays of a trained ROM file, validated by `rom.NfmMlpRom.load`.
+
+    Returns the datasets of the layout in `rom.persistence` under their names (``lm_weights``
+    is (J, M, 1 + C)). NativeBuildError names what is wrong with the file and what to do.
+    """
+    import h5py
+
+    import rom
+
+    path = Path(path)
+    if not path.is_file():
+        raise NativeBuildError(f"ROM file {str(path)!r} does not exist: give a trained rom.h5")
+    try:
+        model = rom.NfmMlpRom.load(path)
+    except rom.RomFileError as exc:
+        raise NativeBuildError(
+            f"{exc}. The ROM file is corrupt or from an incompatible buzzsim version: train it "
+            "again (buzzsim rom train data.h5 -o rom.h5) or re-save it with this version"
+        ) from None
+    names = (
+        "normalization premise_signal premise_delay n_local_models centers sigmas lm_weights "
+        "mlp_w1 mlp_b1 mlp_w2 mlp_b2 mlp_w3 mlp_b3 mlp_in_offset mlp_in_scale mlp_out_offset "
+        "mlp_out_scale"
+    ).split()
+    with h5py.File(path, "r") as f:
+        arrays: dict[str, np.ndarray | float | int] = {n: np.asarray(f[n][()]) for n in names}
+        for name in ("input_delays", "output_delays", "mlp_delays"):
+            arrays[name] = int(f[name][()])
+        limit = f.attrs.get("training_delta_max")  # rad; 0: not recorded (no warning)
+        arrays["training_delta_max"] = 0.0 if limit is None else float(limit)
+    arrays["sample_time"] = float(model.sample_time_)
+    _check_indices(path, arrays)
+    return arrays
+
+
+def _check_indices(path: Path, arrays: dict) -> None:
+    """What the C code indexes with must be in range (an out-of-range premise delay would read
+    outside the delay lines); NativeBuildError otherwise."""
+    sample_time = arrays["sample_time"]
+    if not (np.isfinite(sample_time) and sample_time > 0):
+        raise NativeBuildError(f"{path}: sample_time {sample_time!r} s must be > 0")
+    m, n = arrays["input_delays"], arrays["output_delays"]
+    kinds, delays = np.asarray(arrays["premise_signal"]), np.asarray(arrays["premise_delay"])
+    if kinds.size < 1:
+        raise NativeBuildError(f"{path}: the premise is empty; a ROM needs >= 1 premise entry")
+    low = np.where(kinds == 0, 0, 1)
+    high = np.where(kinds == 0, m, n)
+    bad = np.flatnonzero((delays < low) | (delays > high))
+    if bad.size:
+        i = int(bad[0])
+        raise NativeBuildError(
+            f"{path}: premise entry {i} has delay {int(delays[i])}, allowed {int(low[i])} .. "
+            f"{int(high[i])} (m = {m}, n = {n}): the file is corrupt, train the ROM again"
+        )
+
+
+def _c_array(values: np.ndarray, ctype: str = "double") -> str:
+    """A C initializer of nested braces; doubles written as shortest round-trip literals."""
+    arr = np.asarray(values)
+    if arr.ndim == 0:
+        return repr(float(arr)) if ctype == "double" else str(int(arr))
+    if arr.shape[0] == 0:
+        return "{0}"
+    items = [_c_array(a, ctype) for a in arr]
+    sep = ",\n" if arr.ndim > 1 else ", "
+    return "{" + sep.join(items) + "}"
+
+
+def _padded(arr: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """`arr` zero-padded to `shape` (C has no zero-length arrays: empty axes become 1)."""
+    out = np.zeros(shape)
+    out[tuple(slice(0, s) for s in arr.shape)] = arr
+    return out
+
+
+def rom_sources(arrays: dict, guid: str) -> dict[str, str]:
+    """The generated headers (model_config.h, rom_weights.h) and the C templates."""
+    j, m_max, p = np.asarray(arrays["centers"]).shape
+    m, n, d = arrays["input_delays"], arrays["output_delays"], arrays["mlp_delays"]
+    h1, h2 = int(np.asarray(arrays["mlp_w1"]).shape[1]), int(np.asarray(arrays["mlp_w2"]).shape[1])
+    h1d, h2d, d_in = max(h1, 1), max(h2, 1), 2 * d + 2
+    config = f"""/* generated by cosim/export/native_rom.py: identity, sizes, state of the FMU */
+#ifndef MODEL_CONFIG_H
+#define MODEL_CONFIG_H
+
+#define MODEL_IDENTIFIER {c_string(MODEL_IDENTIFIER)}
+#define MODEL_GUID {c_string("{" + guid + "}")}
+
+#define N_REALS 3
+#define VR_DELTA 0
+#define VR_C_MH 1
+#define VR_C_MH_STD 2
+
+#define ROM_J {j}            /* ensemble members */
+#define ROM_MMAX {m_max}         /* local models, padded to the largest member */
+#define ROM_P {p}            /* premise entries */
+#define ROM_M {m}            /* input delays m */
+#define ROM_N {n}            /* output delays n */
+#define ROM_DM {d}           /* MLP delays d */
+#define ROM_D_IN {d_in}         /* MLP inputs 2 d + 2 */
+#define ROM_H1 {h1}           /* MLP hidden neurons */
+#define ROM_H2 {h2}
+#define ROM_H1D {h1d}
+#define ROM_H2D {h2d}
+#define ROM_SAMPLE_TIME {arrays["sample_time"]!r} /* s */
+#define ROM_DELTA_MAX {arrays["training_delta_max"]!r} /* rad, largest trained |delta|; 0: none */
+
+typedef struct {{
+    double r[N_REALS];               /* delta, C_MH, C_MH_std */
+    double ubuf[2 * (ROM_M + 1)];    /* input delay line (doubled ring buffer) */
+    double ybuf[ROM_J][2 * ROM_N];   /* each member's NFM output delay line */
+    long long pos[3];                /* ring positions pu, py; started flag */
+    long long n_steps;               /* samples taken */
+    int warned;                      /* the training-range warning was given */
+    double z[ROM_P], phi[ROM_MMAX], acc[ROM_MMAX], v[ROM_D_IN], h1[ROM_H1D], h2[ROM_H2D];
+    double y_members[ROM_J];         /* scratch of one step */
+}} ModelData;
+
+#endif
+"""
+    a = {k: np.asarray(v) for k, v in arrays.items() if isinstance(v, np.ndarray)}
+    data = {
+        "ROM_NORM[4]": a["normalization"],
+        "ROM_CENTERS[ROM_J][ROM_MMAX][ROM_P]": a["centers"],
+        "ROM_SIGMAS[ROM_J][ROM_MMAX][ROM_P]": a["sigmas"],
+        "ROM_W[ROM_J][ROM_MMAX][ROM_M + ROM_N + 2]": a["lm_weights"],
+        "ROM_W1[ROM_J][ROM_H1D][ROM_D_IN]": _padded(a["mlp_w1"], (j, h1d, d_in)),
+        "ROM_B1[ROM_J][ROM_H1D]": _padded(a["mlp_b1"], (j, h1d)),
+        "ROM_W2[ROM_J][ROM_H2D][ROM_H1D]": _padded(a["mlp_w2"], (j, h2d, h1d)),
+        "ROM_B2[ROM_J][ROM_H2D]": _padded(a["mlp_b2"], (j, h2d)),
+        "ROM_W3[ROM_J][ROM_H2D]": _padded(a["mlp_w3"], (j, h2d)),
+        "ROM_B3[ROM_J]": a["mlp_b3"],
+        "ROM_IN_OFF[ROM_J][ROM_D_IN]": a["mlp_in_offset"],
+        "ROM_IN_SC[ROM_J][ROM_D_IN]": a["mlp_in_scale"],
+        "ROM_OUT_OFF[ROM_J]": a["mlp_out_offset"],
+        "ROM_OUT_SC[ROM_J]": a["mlp_out_scale"],
+    }
+    ints = {
+        "ROM_PREM_KIND[ROM_P]": a["premise_signal"],
+        "ROM_PREM_DELAY[ROM_P]": a["premise_delay"],
+        "ROM_N_LM[ROM_J]": a["n_local_models"],
+    }
+    lines = [
+        "/* generated by cosim/export/native_rom.py: the trained arrays of the ROM",
+        " * (rom/persistence.py layout, normalised units of rom/kernels.py), written as exact",
+        " * round-trip literals */",
+        "#ifndef ROM_WEIGHTS_H",
+        "#define ROM_WEIGHTS_H",
+        "",
+    ]
+    for decl, values in ints.items():
+        lines.append(f"static const long {decl} = {_c_array(values, 'long')};")
+    for decl, values in data.items():
+        lines.append(f"static const double {decl} = {_c_array(values)};")
+    lines += ["", "#endif", ""]
+    sources = {name: (TEMPLATES_DIR / name).read_text() for name in TEMPLATE_FILES}
+    sources["model_config.h"] = config
+    sources["rom_weights.h"] = "\n".join(lines)
+    return sources
+
+
+def build_native_rom_fmu(
+    model: str | Path,
+    output: str | Path,
+    *,
+    compiler: str | None = None,
+    check: bool = True,
+) -> Path:
+    """Generate, compile, pack and validate the native ROM FMU.
+
+    Parameters
+    ----------
+    model
+        Trained ROM, HDF5 file written by `rom.NfmMlpRom.save`.
+    output
+        The .fmu file to write (folders are created).
+    compiler
+        C compiler (name or path); default $CC, else gcc, else cc.
+    check
+        Run `fmpy validate` and raise NativeBuildError on any problem.
+
+    Returns
+    -------
+    The path of the FMU.
+    """
+    check_platform()
+    model_path = Path(model)
+    arrays = read_rom_arrays(model_path)
+    templates = [(TEMPLATES_DIR / name).read_bytes() for name in TEMPLATE_FILES]
+    guid = content_guid(model_path.read_bytes(), *templates)
+    sources = rom_sources(arrays, guid)
+    step = float(arrays["sample_time"])
+    description = (
+        "buzzsim NFM-MLP reduced-order model delta -> C_MH (eq. 3) in plain C, sample time "
+        f"{step:g} s: communication steps must be multiples of it"
+    )
+    return build_native_fmu(
+        Path(output),
+        model_identifier=MODEL_IDENTIFIER,
+        guid=guid,
+        description=description,
+        variables=VARIABLES,
+        step_size=step,
+        sources=sources,
+        c_files=C_FILES,
+        compiler=compiler,
+        check=check,
+    )

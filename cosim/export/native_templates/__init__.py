@@ -1,0 +1,1 @@
+"""C templates of the native FMUs (package data read by `cosim.export.native_build`; no code)."""

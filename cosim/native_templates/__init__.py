@@ -1,1 +1,0 @@
-"""C templates of the native FMUs (package data read by `cosim.native_build`; no Python code)."""
