@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +21,7 @@ import numpy as np
 from rom.ensemble import RomMember
 from rom.lolimot import NfmParams
 from rom.mlp import MlpParams
+from solver.files import atomic_path
 
 _NFM = ("centers", "sigmas", "weights", "val_losses")
 _MLP = ("w1", "b1", "w2", "b2", "w3", "b3", "in_off", "in_sc", "out_off", "out_sc", "epochs",
@@ -60,8 +62,17 @@ def load_members(path: Path, key: str) -> dict[int, RomMember]:
 
 
 def save_member(path: Path, key: str, index: int, member: RomMember) -> None:
-    """Add a finished member (a new file if the key differs)."""
-    mode = "a" if path.is_file() and load_key(path) == key else "w"
+    """Add a finished member (a new file if the key differs): the members so far are copied
+    into a temporary file, the new one added, and the file renamed into place, so a crash
+    while writing keeps the previous checkpoint."""
+    keep = path.is_file() and load_key(path) == key
+    with atomic_path(path) as tmp:
+        if keep:
+            shutil.copyfile(path, tmp)
+        _add_member(tmp, "a" if keep else "w", key, index, member)
+
+
+def _add_member(path: Path, mode: str, key: str, index: int, member: RomMember) -> None:
     with h5py.File(path, mode) as f:
         f.attrs["key"] = key
         name = f"member_{index}"

@@ -57,6 +57,7 @@ from rom.errors import RomFileError
 from rom.lolimot import NfmParams
 from rom.mlp import MlpParams
 from rom.regressors import PREMISE_INPUT, PREMISE_OUTPUT, premise_names
+from solver.files import atomic_path
 
 FORMAT_NAME = "buzzsim-rom-nfm-mlp"
 FORMAT_VERSION = 1
@@ -73,7 +74,7 @@ def save_model(model, path: Path) -> None:
     for j, mb in enumerate(members):
         val_losses[j, : mb.nfm.val_losses.size] = mb.nfm.val_losses
     arrays = model._arrays
-    with h5py.File(path, "w") as f:
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
         f.attrs["format"] = FORMAT_NAME
         f.attrs["format_version"] = FORMAT_VERSION
         f.attrs["mlp_hidden"] = np.array(hidden, dtype=np.int64)

@@ -16,6 +16,7 @@ import numpy as np
 from rom.errors import RomFileError, RomInputError
 from rom.metrics import fit_factor
 from rom.model import DEFAULT_PREMISE, NfmMlpRom
+from solver.files import save_figure
 
 
 @dataclass(frozen=True)
@@ -147,7 +148,6 @@ def plot_comparison(history: History, mean: np.ndarray, std: np.ndarray, path: P
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig, (ax_d, ax_c) = plt.subplots(2, 1, figsize=(10, 6), sharex=True, constrained_layout=True)
     ax_d.plot(history.t, np.degrees(history.delta), lw=1.0)
     ax_d.set(ylabel="delta [deg]", title="aileron deflection")
@@ -159,7 +159,7 @@ def plot_comparison(history: History, mean: np.ndarray, std: np.ndarray, path: P
     )  # fmt: skip
     ax_c.set(xlabel="t [s]", ylabel="C_MH [-]", title=f"free-run fit factor Q = {q:.2f} %")
     ax_c.legend(loc="best")
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
     plt.close(fig)
 
 

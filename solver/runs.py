@@ -33,6 +33,7 @@ import numpy as np
 
 from solver.aeroelastic import FreeAileron
 from solver.errors import ConfigError, DivergenceError
+from solver.files import atomic_path
 from solver.loads import surface_cp
 from solver.provenance import write_provenance
 from solver.stepper import CfdConfig, CfdStepper
@@ -98,7 +99,7 @@ def write_results(path: Path, st: CfdStepper, history: _History, run: dict[str, 
         st.mesh.y_n[g.i_te_lower : g.i_te_upper + 1, 0],
         st.nondim.cp(p_wall),
     )
-    with h5py.File(path, "w") as f:
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
         h = f.create_group("history")
         for k, v in history.rows.items():
             h.create_dataset(

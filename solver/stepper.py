@@ -394,8 +394,10 @@ class CfdStepper:
     def save_checkpoint(self, path: str | Path, extra: dict[str, Any] | None = None) -> None:
         """Write config and full state to HDF5 (`extra`: flat float/array items, e.g. an
         aileron state, stored in group `extra`)."""
+        from solver.files import atomic_path
+
         state = self.get_state()
-        with h5py.File(path, "w") as f:
+        with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
             f.attrs["format"] = CHECKPOINT_FORMAT
             f.attrs["config"] = json.dumps(self.config.as_dict())
             for key in ("t", "delta", "step_count", "far_cl"):

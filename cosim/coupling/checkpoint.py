@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from solver.errors import ConfigError
+from solver.files import atomic_path
 from solver.provenance import write_provenance
 
 FORMAT = "buzzsim-cosim-checkpoint-1"
@@ -49,10 +50,7 @@ class Checkpoint:
 def write_checkpoint(path: str | Path, settings: dict[str, Any], checkpoint: Checkpoint) -> None:
     import h5py
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    part = path.with_name(path.name + ".part")
-    with h5py.File(part, "w") as f:
+    with atomic_path(path) as part, h5py.File(part, "w") as f:
         write_provenance(f, settings)
         f.attrs["format"] = FORMAT
         f.attrs["n_done"] = checkpoint.n_done
@@ -63,7 +61,6 @@ def write_checkpoint(path: str | Path, settings: dict[str, Any], checkpoint: Che
         group = f.create_group("states")
         for name, blob in checkpoint.states.items():
             group.create_dataset(name, data=np.frombuffer(blob, dtype=np.uint8))
-    part.replace(path)
 
 
 def read_checkpoint(path: str | Path, settings: dict[str, Any]) -> Checkpoint:

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.coupling.analysis import BuzzAnalysis, amplitude_spectrum
+from solver.files import save_figure
 
 
 def plot_buzz(
@@ -26,8 +27,6 @@ def plot_buzz(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig, axes = plt.subplots(2, 2, figsize=(11, 6.5), constrained_layout=True)
     axes[0, 0].plot(time, np.degrees(delta), lw=1.0)
     axes[0, 0].set(xlabel="t [s]", ylabel="delta [deg]", title="aileron deflection")
@@ -67,6 +66,6 @@ def plot_buzz(
         ax.grid(alpha=0.3)
     if title:
         fig.suptitle(title)
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
     plt.close(fig)
-    return path
+    return Path(path)

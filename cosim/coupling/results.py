@@ -22,6 +22,7 @@ import numpy as np
 
 from cosim.coupling.analysis import BuzzAnalysis
 from cosim.coupling.master import CosimResult
+from solver.files import atomic_path
 from solver.provenance import write_provenance
 
 
@@ -39,8 +40,7 @@ def write_hdf5(
     import h5py
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with h5py.File(path, "w") as f:
+    with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
         write_provenance(f, {**result.settings, **dict(settings or {})})
         f.attrs["status"] = result.status
         f.attrs["message"] = result.message
@@ -80,10 +80,9 @@ def read_hdf5(path: str | Path) -> CosimResult:
 def write_csv(result: CosimResult, path: str | Path) -> Path:
     """time and every recorded variable as columns, full precision, one header line."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     names = list(result.values)
     table = np.column_stack([result.time] + [result.values[n] for n in names])
-    with path.open("w", newline="") as fh:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(["time", *names])
         writer.writerows(table.tolist())
