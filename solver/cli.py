@@ -42,6 +42,9 @@ DEFLECTION_LIMIT = typer.Option(
     15.0, "--deflection-limit", help="Largest |delta| the run may reach, deg (at most 30)."
 )
 REYNOLDS = typer.Option(20.7e6, "--reynolds", help="Reynolds number on the chord.")
+OVERWRITE = typer.Option(
+    False, "--overwrite", help="Replace an existing output (never one that is also an input)."
+)
 
 
 def _config(**kwargs: Any):
@@ -131,6 +134,7 @@ def steady(
     parallel: bool = PARALLEL,
     steady_iter: int = STEADY_ITER,
     drop: float = typer.Option(8.0, "--drop", help="Stop at this many orders of residual drop."),
+    overwrite: bool = OVERWRITE,
 ) -> None:
     """Steady solution (LU-SGS to a residual drop); writes CL, CD, CM, CMH and surface Cp."""
     with _errors():
@@ -142,7 +146,7 @@ def steady(
         from solver.runs import run_steady
 
         with _progress("steady") as progress:
-            st = run_steady(cfg, output, progress=progress)
+            st = run_steady(cfg, output, progress=progress, overwrite=overwrite)
         _final_line(st, output)
 
 
@@ -181,10 +185,12 @@ def forced(
     resume: Path = RESUME,
     checkpoint_every: int = CHECKPOINT_EVERY,
     deflection_limit: float = DEFLECTION_LIMIT,
+    overwrite: bool = OVERWRITE,
 ) -> None:
     """Prescribed aileron motion from the steady state at delta(0): C_MH(t) and loads."""
     with _errors():
         from solver.errors import ConfigError
+        from solver.files import check_outputs
         from solver.motion import Harmonic, Table
         from solver.runs import run_forced
 
@@ -195,6 +201,8 @@ def forced(
             deflection_limit_deg=deflection_limit,
         )  # fmt: skip
         motion = _motion(signal, k, delta_min, delta_max, cfg.u_inf)
+        if isinstance(motion, Table):
+            check_outputs([output], inputs=[signal], overwrite=True)  # the table is an input
         if periods is not None and t_end is not None:
             raise ConfigError("give --periods or --t-end, not both")
         if periods is not None:
@@ -208,7 +216,7 @@ def forced(
         with _progress("forced") as progress:
             st = run_forced(
                 cfg, motion, t_end, output, resume=resume, checkpoint_every=checkpoint_every,
-                progress=progress,
+                progress=progress, overwrite=overwrite,
             )  # fmt: skip
         _final_line(st, output)
 
@@ -233,6 +241,7 @@ def free(
     resume: Path = RESUME,
     checkpoint_every: int = CHECKPOINT_EVERY,
     deflection_limit: float = DEFLECTION_LIMIT,
+    overwrite: bool = OVERWRITE,
 ) -> None:
     """Free aileron (eq. 4: I_H delta'' + k delta = M_H), strongly coupled, from rest."""
     with _errors():
@@ -248,5 +257,6 @@ def free(
             st = run_free(
                 cfg, inertia=inertia, stiffness=stiffness, t_end=t_end, output=output,
                 resume=resume, checkpoint_every=checkpoint_every, progress=progress,
+                overwrite=overwrite,
             )  # fmt: skip
         _final_line(st, output)

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -144,6 +145,17 @@ class Table:
             f"Table(kind={self.kind!r}, {self.t_samples.size} samples, "
             f"t = {self.t_samples[0]:g}..{self.t_end:g} s)"
         )
+
+    def as_dict(self) -> dict[str, object]:
+        """The table for provenance and resume checks: kind, sample count, time range and the
+        SHA-256 of the samples (so another table of the same size is told apart)."""
+        digest = hashlib.sha256(self.t_samples.tobytes() + self.delta_samples.tobytes())
+        return {
+            "kind": self.kind,
+            "samples": int(self.t_samples.size),
+            "t_range": [float(self.t_samples[0]), self.t_end],
+            "sha256": digest.hexdigest(),
+        }
 
     @property
     def t_end(self) -> float:

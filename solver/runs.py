@@ -23,6 +23,7 @@ and re-raises KeyboardInterrupt.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -33,12 +34,17 @@ import numpy as np
 
 from solver.aeroelastic import FreeAileron
 from solver.errors import ConfigError, DivergenceError
-from solver.files import atomic_path
+from solver.files import OutputLock, atomic_path, check_outputs
 from solver.loads import surface_cp
 from solver.provenance import write_provenance
 from solver.stepper import CfdConfig, CfdStepper
 
 HISTORY_KEYS = ("t", "delta", "CL", "CD", "CM", "CMH", "subiterations", "residual_drop")
+
+#: CfdConfig fields that change how a run is made, not its result: a resume may change them.
+HOW_FIELDS = ("parallel",)
+#: run-record entries a resume may change: t_end (to extend a run)
+RESUMABLE_RUN_FIELDS = ("t_end",)
 Progress = Callable[[int, int, dict[str, float]], None]
 
 
@@ -52,6 +58,8 @@ def _describe(obj: Any) -> dict[str, Any]:
     """Settings of a motion law or other small object for provenance."""
     if dataclasses.is_dataclass(obj):
         d = dataclasses.asdict(obj)
+    elif hasattr(obj, "as_dict"):
+        d = obj.as_dict()
     else:
         d = {"repr": repr(obj)}
     d["type"] = type(obj).__name__
@@ -63,9 +71,12 @@ class _History:
 
     def __init__(self, data: dict[str, np.ndarray] | None = None) -> None:
         self.rows: dict[str, list[float]] = {k: [] for k in HISTORY_KEYS}
+        self.steady_residual: np.ndarray | None = None
         if data is not None:
             for k in HISTORY_KEYS:
                 self.rows[k] = [float(v) for v in data[f"history_{k}"]]
+            if "steady_residual" in data:
+                self.steady_residual = np.asarray(data["steady_residual"], dtype=float)
 
     def add(self, st: CfdStepper, subiterations: int = 0, drop: float = 0.0) -> None:
         loads = st.loads
@@ -74,7 +85,10 @@ class _History:
             self.rows[k].append(float(v))
 
     def as_extra(self) -> dict[str, np.ndarray]:
-        return {f"history_{k}": np.asarray(v) for k, v in self.rows.items()}
+        extra = {f"history_{k}": np.asarray(v) for k, v in self.rows.items()}
+        if self.steady_residual is not None:
+            extra["steady_residual"] = self.steady_residual
+        return extra
 
 
 def settings_of(st: CfdStepper, run: dict[str, Any]) -> dict[str, Any]:
@@ -116,10 +130,8 @@ def write_results(path: Path, st: CfdStepper, history: _History, run: dict[str, 
             s.create_dataset("cf", data=cf[g.i_te_lower : g.i_te_upper])
             s.create_dataset("yplus", data=yplus[g.i_te_lower : g.i_te_upper])
             f.attrs["yplus_max"] = float(np.nanmax(yplus))
-        if st.steady_result is not None:
-            f.create_group("steady").create_dataset(
-                "residual", data=np.asarray(st.steady_result.history)
-            )
+        if history.steady_residual is not None:
+            f.create_group("steady").create_dataset("residual", data=history.steady_residual)
         for k in ("CL", "CD", "CM", "CMH"):
             f.attrs[k] = history.rows[k][-1]
         write_provenance(f, settings_of(st, run))
@@ -137,12 +149,27 @@ def run_steady(
     *,
     initial_state: np.ndarray | None = None,
     progress: Progress | None = None,
+    overwrite: bool = False,
 ) -> CfdStepper:
     """Steady solution of `config` at delta_start; writes `output` and the final state as the
     checkpoint ``output.with_suffix('.checkpoint.h5')`` (a start for unsteady runs or, through
     `prolong`, for the next grid level); returns the stepper. `initial_state` (conserved, the
-    grid's cell shape) replaces the free-stream start."""
+    grid's cell shape) replaces the free-stream start. An existing output or checkpoint is
+    refused unless `overwrite` (`solver.files.check_outputs`)."""
     output = Path(output)
+    checkpoint = _checkpoint_path(output, None)
+    check_outputs([output, checkpoint], overwrite=overwrite)
+    with OutputLock([output, checkpoint]):
+        return _steady(config, output, checkpoint, initial_state, progress)
+
+
+def _steady(
+    config: CfdConfig,
+    output: Path,
+    checkpoint: Path,
+    initial_state: np.ndarray | None,
+    progress: Progress | None,
+) -> CfdStepper:
     callback = None
     if progress is not None:
 
@@ -160,8 +187,9 @@ def run_steady(
     st.solve_steady(callback=callback)
     history = _History()
     history.add(st)
+    history.steady_residual = np.asarray(st.steady_result.history, dtype=float)
     write_results(output, st, history, {"kind": "steady", "sequenced": initial_state is not None})
-    st.save_checkpoint(_checkpoint_path(output, None), history.as_extra())
+    st.save_checkpoint(checkpoint, history.as_extra())
     return st
 
 
@@ -188,7 +216,7 @@ def _time_loop(
         except (DivergenceError, KeyboardInterrupt) as exc:
             st.set_state(good)
             restore_extra(good_extra)
-            st.save_checkpoint(checkpoint, {**extra(), **history.as_extra()})
+            st.save_checkpoint(checkpoint, {**extra(), **history.as_extra()}, run)
             write_results(output, st, history, {**run, "stopped": str(exc) or "interrupted"})
             if isinstance(exc, KeyboardInterrupt):
                 raise
@@ -206,7 +234,7 @@ def _time_loop(
                  "subiterations": info.subiterations, "residual_drop": info.drop_orders},
             )  # fmt: skip
         if checkpoint_every and st.step_count % checkpoint_every == 0:
-            st.save_checkpoint(checkpoint, {**extra(), **history.as_extra()})
+            st.save_checkpoint(checkpoint, {**extra(), **history.as_extra()}, run)
     write_results(output, st, history, run)
 
 
@@ -232,11 +260,92 @@ def _start(
     st.solve_steady(callback=callback)
     history = _History()
     history.add(st)
+    history.steady_residual = np.asarray(st.steady_result.history, dtype=float)
     return st, history, {}
 
 
 def _checkpoint_path(output: Path, checkpoint: str | Path | None) -> Path:
     return Path(checkpoint) if checkpoint is not None else output.with_suffix(".checkpoint.h5")
+
+
+def _recorded_case(resume: Path) -> tuple[dict[str, Any], dict[str, Any] | None]:
+    """(config, run record) a checkpoint was written with; ConfigError if it is not one."""
+    if not resume.is_file():
+        raise ConfigError(f"checkpoint {str(resume)!r} does not exist")
+    try:
+        with h5py.File(resume, "r") as f:
+            config = json.loads(f.attrs["config"])
+            run = json.loads(f.attrs["run"]) if "run" in f.attrs else None
+    except (OSError, KeyError, ValueError) as exc:
+        raise ConfigError(f"{str(resume)!r} is not a buzzsim CFD checkpoint ({exc})") from None
+    return config, run
+
+
+def resume_differences(
+    config: CfdConfig, run: dict[str, Any], recorded_config: dict, recorded_run: dict | None
+) -> list[str]:
+    """The settings that change the result and differ between a run and the checkpoint it
+    would resume (`HOW_FIELDS` and `RESUMABLE_RUN_FIELDS` may differ), as 'name: checkpoint
+    value -> given value' lines."""
+    if recorded_run is None:
+        return ["run record: missing (a checkpoint of an older buzzsim): start afresh"]
+    given = config.as_dict()
+    pairs = [(f"config.{k}", v, given.get(k)) for k, v in recorded_config.items()
+             if k not in HOW_FIELDS]  # fmt: skip
+    old_run = _flat({k: v for k, v in recorded_run.items() if k not in RESUMABLE_RUN_FIELDS})
+    new_run = _flat(json.loads(json.dumps(
+        {k: v for k, v in run.items() if k not in RESUMABLE_RUN_FIELDS}, default=str
+    )))  # fmt: skip
+    pairs += [(f"run.{k}", old_run.get(k), new_run.get(k)) for k in sorted({*old_run, *new_run})]
+    return [f"{name}: {old!r} in the checkpoint -> {new!r} given" for name, old, new in pairs
+            if old != new]  # fmt: skip
+
+
+def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """A nested dict as {'a.b': value}."""
+    out: dict[str, Any] = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out |= _flat(v, f"{prefix}{k}.")
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def _prepare_outputs(
+    config: CfdConfig,
+    run: dict[str, Any],
+    output: Path,
+    checkpoint: Path,
+    resume: str | Path | None,
+    overwrite: bool,
+) -> None:
+    """Before any computing: a resumed checkpoint must be of the same case (every setting
+    that changes the result), and the outputs may and can be written (`check_outputs`: on a
+    resume the checkpoint, and the results file of the same case, may be replaced)."""
+    replaceable: list[Path] = []
+    if resume is not None:
+        recorded_config, recorded_run = _recorded_case(Path(resume))
+        differences = resume_differences(config, run, recorded_config, recorded_run)
+        if differences:
+            raise ConfigError(
+                f"checkpoint {str(resume)!r} is of another case; differences:\n  "
+                + "\n  ".join(differences)
+                + "\nresume with the checkpoint's settings, or start afresh without --resume"
+            )
+        replaceable = [checkpoint, Path(resume)]
+        if _results_config(output) == recorded_config:
+            replaceable.append(output)
+    check_outputs([output, checkpoint], overwrite=overwrite, replaceable=replaceable)
+
+
+def _results_config(path: Path) -> dict[str, Any] | None:
+    """The CFD config a results file records (None if it is not a readable results file)."""
+    try:
+        with h5py.File(path, "r") as f:
+            return json.loads(f.attrs["settings"])["cfd"]
+    except (OSError, KeyError, ValueError, TypeError):
+        return None
 
 
 def run_forced(
@@ -249,11 +358,14 @@ def run_forced(
     checkpoint_every: int = 100,
     resume: str | Path | None = None,
     progress: Progress | None = None,
+    overwrite: bool = False,
 ) -> CfdStepper:
     """Prescribed motion delta(t) from the steady state at delta(0) to t_end (s).
 
     `config.delta_start` is replaced by motion.delta(0); `resume` continues a checkpoint of
-    this run (its configuration is used).
+    this run and is refused (ConfigError listing the differences) if any setting that
+    changes the result differs (`resume_differences`). An existing output or checkpoint is
+    refused unless `overwrite`; outputs are locked while the run lasts (`solver.files`).
     """
     output = Path(output)
     n_steps = _n_steps(t_end, config.dt)
@@ -264,20 +376,21 @@ def run_forced(
             f"the motion reaches delta={worst:.4g} deg: the run allows "
             f"|delta| <= {config.deflection_limit_deg:g} deg (deflection_limit_deg, at most 30)"
         )
-    if resume is None:
-        config = dataclasses.replace(config, delta_start=float(motion.delta(0.0)))
-    st, history, _ = _start(config, resume, progress)
-    n_steps = _n_steps(t_end, st.dt)
-
-    def step() -> None:
-        st.advance(float(motion.delta((st.step_count + 1) * st.dt)))
-
+    config = dataclasses.replace(config, delta_start=float(motion.delta(0.0)))
     run = {"kind": "forced", "motion": _describe(motion), "t_end": t_end}
-    _time_loop(
-        st, history, n_steps, step, output=output, run=run,
-        checkpoint=_checkpoint_path(output, checkpoint), checkpoint_every=checkpoint_every,
-        extra=dict, restore_extra=lambda _e: None, progress=progress,
-    )  # fmt: skip
+    checkpoint = _checkpoint_path(output, checkpoint)
+    _prepare_outputs(config, run, output, checkpoint, resume, overwrite)
+    with OutputLock([output, checkpoint]):
+        st, history, _ = _start(config, resume, progress)
+
+        def step() -> None:
+            st.advance(float(motion.delta((st.step_count + 1) * st.dt)))
+
+        _time_loop(
+            st, history, n_steps, step, output=output, run=run,
+            checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+            extra=dict, restore_extra=lambda _e: None, progress=progress,
+        )  # fmt: skip
     return st
 
 
@@ -292,40 +405,45 @@ def run_free(
     checkpoint_every: int = 100,
     resume: str | Path | None = None,
     progress: Progress | None = None,
+    overwrite: bool = False,
 ) -> CfdStepper:
     """Free aileron (eq. 4, I_H in kg m^2 per m, k in N m / rad per m) from rest at
-    config.delta_start, strongly coupled, to t_end (s)."""
+    config.delta_start, strongly coupled, to t_end (s). Resume, overwrite and locks as in
+    `run_forced`."""
     output = Path(output)
     fs = config.freestream()
     FreeAileron(inertia, stiffness, config.delta_start, fs.q_inf, fs.c_ref)  # validate first
     n_steps = _n_steps(t_end, config.dt)
-    st, history, extra = _start(config, resume, progress)
-    aileron = FreeAileron(
-        inertia=inertia, stiffness=stiffness, delta_start=st.config.delta_start,
-        q_inf=st.fs.q_inf, c_ref=st.fs.c_ref,
-    )  # fmt: skip
-    if resume is not None:
-        aileron.set_state({k[8:]: extra[k] for k in extra if k.startswith("aileron_")})
-
-    def aileron_extra() -> dict[str, Any]:
-        return {f"aileron_{k}": v for k, v in aileron.get_state().items()}
-
-    def restore(e: dict[str, Any]) -> None:
-        aileron.set_state({k[8:]: v for k, v in e.items()})
-
     run = {
         "kind": "free",
         "inertia": inertia,
         "stiffness": stiffness,
-        "delta_start": st.config.delta_start,
+        "delta_start": config.delta_start,
         "t_end": t_end,
-        "q_inf": st.fs.q_inf,
+        "q_inf": fs.q_inf,
     }
-    _time_loop(
-        st, history, n_steps, lambda: st.advance_free(aileron), output=output, run=run,
-        checkpoint=_checkpoint_path(output, checkpoint), checkpoint_every=checkpoint_every,
-        extra=aileron_extra, restore_extra=restore, progress=progress,
-    )  # fmt: skip
+    checkpoint = _checkpoint_path(output, checkpoint)
+    _prepare_outputs(config, run, output, checkpoint, resume, overwrite)
+    with OutputLock([output, checkpoint]):
+        st, history, extra = _start(config, resume, progress)
+        aileron = FreeAileron(
+            inertia=inertia, stiffness=stiffness, delta_start=st.config.delta_start,
+            q_inf=st.fs.q_inf, c_ref=st.fs.c_ref,
+        )  # fmt: skip
+        if resume is not None:
+            aileron.set_state({k[8:]: extra[k] for k in extra if k.startswith("aileron_")})
+
+        def aileron_extra() -> dict[str, Any]:
+            return {f"aileron_{k}": v for k, v in aileron.get_state().items()}
+
+        def restore(e: dict[str, Any]) -> None:
+            aileron.set_state({k[8:]: v for k, v in e.items()})
+
+        _time_loop(
+            st, history, n_steps, lambda: st.advance_free(aileron), output=output, run=run,
+            checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+            extra=aileron_extra, restore_extra=restore, progress=progress,
+        )  # fmt: skip
     return st
 
 

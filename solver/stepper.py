@@ -391,15 +391,23 @@ class CfdStepper:
         self.far.update(float(state["far_cl"]))
         self.loads = self._loads(friction=True)
 
-    def save_checkpoint(self, path: str | Path, extra: dict[str, Any] | None = None) -> None:
+    def save_checkpoint(
+        self,
+        path: str | Path,
+        extra: dict[str, Any] | None = None,
+        run: dict[str, Any] | None = None,
+    ) -> None:
         """Write config and full state to HDF5 (`extra`: flat float/array items, e.g. an
-        aileron state, stored in group `extra`)."""
+        aileron state, stored in group `extra`; `run`: what the run does beyond the config,
+        e.g. its motion, as the JSON attribute ``run`` that a resume is checked against)."""
         from solver.files import atomic_path
 
         state = self.get_state()
         with atomic_path(path) as tmp, h5py.File(tmp, "w") as f:
             f.attrs["format"] = CHECKPOINT_FORMAT
             f.attrs["config"] = json.dumps(self.config.as_dict())
+            if run is not None:
+                f.attrs["run"] = json.dumps(run, default=str, sort_keys=True)
             for key in ("t", "delta", "step_count", "far_cl"):
                 f.attrs[key] = state[key]
             f.create_dataset("q", data=state["q"])

@@ -28,7 +28,7 @@ def test_forced_run_writes_history_and_resumes(tmp_path) -> None:
     # resume the checkpoint of step 2 to 2.5e-3 s: the overlapping steps repeat exactly
     ck = tmp_path / "forced.checkpoint.h5"
     out2 = tmp_path / "resumed.h5"
-    args2 = ["forced", "--t-end", "0.0025", "--resume", str(ck), "-o", str(out2)]
+    args2 = ["forced", "--t-end", "0.0025", "--resume", str(ck), "-o", str(out2), *FAST]
     res = runner.invoke(app, args2)
     assert res.exit_code == 0, res.output
     with h5py.File(out) as f, h5py.File(out2) as g:

@@ -34,7 +34,7 @@ def sequenced_steady(
             steady_max_iter=MAX_ITER[level], steady_drop=10.0,
         )  # fmt: skip
         t0 = time.perf_counter()
-        st = run_steady(cfg, out, initial_state=start)
+        st = run_steady(cfg, out, initial_state=start, overwrite=True)
         start = prolong(st.q)
         rows[level] = final_coefficients(out) | {"wall_s": time.perf_counter() - t0}
         print(airfoil, mach, level, rows[level], flush=True)

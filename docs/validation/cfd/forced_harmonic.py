@@ -48,7 +48,7 @@ def main() -> None:
     for k in (0.5, 0.6, 0.7, 0.8):
         motion = Harmonic.from_min_max(D_MIN, D_MAX, k, base.u_inf)
         out = HERE / f"forced_k{k:.2f}.h5"
-        run_forced(base, motion, args.periods * motion.period, out)
+        run_forced(base, motion, args.periods * motion.period, out, overwrite=True)
         h = last_period(read_history(out), motion.period)
         amp = 0.5 * (h["CMH"].max() - h["CMH"].min())
         summary["loops"][f"{k:.2f}"] = {
@@ -70,7 +70,7 @@ def main() -> None:
     for dt in (1e-3, 5e-4, 2.5e-4):
         cfg = CfdConfig(airfoil="naca651213", mach=0.82, alpha_deg=-1.0, grid=args.grid, dt=dt)
         out = HERE / f"forced_dt{dt:.1e}.h5"
-        run_forced(cfg, motion, args.periods * motion.period, out)
+        run_forced(cfg, motion, args.periods * motion.period, out, overwrite=True)
         h = last_period(read_history(out), motion.period)
         amp = 0.5 * (h["CMH"].max() - h["CMH"].min())
         summary["dt_study"][f"{dt:.1e}"] = {

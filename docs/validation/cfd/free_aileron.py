@@ -47,7 +47,9 @@ def main() -> None:
         out = HERE / f"free_M{mach:.2f}_{args.grid}.h5"
         stopped = ""
         try:
-            run_free(cfg, inertia=0.554, stiffness=0.0, t_end=args.t_end, output=out)
+            run_free(
+                cfg, inertia=0.554, stiffness=0.0, t_end=args.t_end, output=out, overwrite=True
+            )
         except DivergenceError as exc:  # e.g. the amplitude left the 15 deg mesh range
             stopped = str(exc)
         h = read_history(out)

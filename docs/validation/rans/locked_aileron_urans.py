@@ -49,7 +49,7 @@ def main() -> None:
     ckpt = out.with_suffix(".checkpoint.h5")
     run_forced(
         cfg, Step(0.0, 0.0), args.t_end, out, checkpoint_every=50,
-        resume=ckpt if ckpt.is_file() else None,
+        resume=ckpt if ckpt.is_file() else None, overwrite=True,
     )  # fmt: skip
     h = read_history(out)
     late = h["t"] >= 0.5 * h["t"][-1]

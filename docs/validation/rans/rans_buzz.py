@@ -83,7 +83,7 @@ def run_case(mach: float, d0: float, args: argparse.Namespace) -> tuple[Path, st
     try:
         run_free(
             cfg, inertia=INERTIA, stiffness=0.0, t_end=args.t_end, output=out,
-            checkpoint_every=50, resume=resume,
+            checkpoint_every=50, resume=resume, overwrite=True,
         )  # fmt: skip
     except DivergenceError as exc:  # e.g. |delta| reached the 30 deg range
         stopped = str(exc).split(";")[0]

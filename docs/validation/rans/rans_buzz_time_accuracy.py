@@ -60,7 +60,7 @@ def run(label: str, dt: float, subiter: int, args: argparse.Namespace) -> tuple[
     try:
         run_free(
             cfg, inertia=INERTIA, stiffness=0.0, t_end=args.t_end, output=out,
-            checkpoint_every=50, resume=ckpt if ckpt.is_file() else None,
+            checkpoint_every=50, resume=ckpt if ckpt.is_file() else None, overwrite=True,
         )  # fmt: skip
     except DivergenceError as exc:
         stopped = str(exc).split(";")[0]

@@ -138,7 +138,7 @@ def steady_in_pieces(
         )  # fmt: skip
         t0 = time.perf_counter()
         try:
-            st = run_steady(piece_cfg, out, initial_state=state)
+            st = run_steady(piece_cfg, out, initial_state=state, overwrite=True)
         except DivergenceError as exc:
             raise DivergenceError(
                 f"{exc} (piece starting at cumulative iteration {n_done}: add that to the "
