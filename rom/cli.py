@@ -139,3 +139,52 @@ def evaluate(
         f"fit factor Q(C_MH) = {result.fit_factor:.2f} % over {result.n_samples} samples "
         f"(ensemble std up to {result.max_std:.3g}); plot: {result.plot}"
     )
+
+
+@app.command()
+def stability(
+    model: Annotated[Path, typer.Argument(help="Model file written by `buzzsim rom train`.")],
+    runs: Annotated[
+        list[Path],
+        typer.Argument(help="Forced harmonic CFD files (history/{t,delta,CMH}, k and amplitude)."),
+    ],
+    skip_periods: Annotated[
+        int, typer.Option(help="Leading whole periods left out as the start transient.")
+    ] = 1,
+    noise_factor: Annotated[
+        float, typer.Option(help="|W_cfd| must exceed this x its period-to-period half-range.")
+    ] = 2.0,
+    tolerance: Annotated[float, typer.Option(help="Goal on |W_rom - W_cfd| / |W_cfd|.")] = 0.2,
+    plot: Annotated[
+        Path | None, typer.Option(help="PNG of W(k, A) (default: <model>_stability.png).")
+    ] = None,
+    table: Annotated[
+        Path | None, typer.Option(help="HDF5 table (default: <model>_stability.h5).")
+    ] = None,
+    markdown: Annotated[Path | None, typer.Option(help="Also write the table as markdown.")] = None,
+) -> None:
+    """Aerodynamic work per cycle W = closed integral of C_MH d delta (W > 0 feeds the motion)
+    and the first harmonic of C_MH, CFD vs the ROM free-run on the same delta(t)
+    (`rom.stability`)."""
+    from rich.console import Console
+
+    from rom.errors import RomFileError, RomInputError
+    from rom.stability import evaluate_files, markdown_table, summarize
+
+    console = Console(width=200)
+    try:
+        rows = evaluate_files(
+            model, runs, skip_periods=skip_periods, noise_factor=noise_factor,
+            plot=plot or model.with_name(f"{model.stem}_stability.png"),
+            table_path=table or model.with_name(f"{model.stem}_stability.h5"), markdown=markdown,
+        )  # fmt: skip
+    except (RomInputError, RomFileError) as err:
+        _fail(console, err)
+    console.print(markdown_table(rows), markup=False, highlight=False)
+    s = summarize(rows, tolerance)
+    console.print(
+        f"{s.n_within} of {s.n_significant} rows above the noise within "
+        f"{100 * tolerance:g} % of W_cfd (worst {100 * s.max_abs_rel_error:.0f} %), "
+        f"{s.n_same_verdict} of {s.n_rows} with the CFD's growth/decay verdict: goal "
+        f"{'met' if s.met else 'NOT met'}"
+    )

@@ -438,3 +438,44 @@ def plot_work(path: str | Path, rows: Sequence[StabilityRow], title: str = "") -
         ax.grid(True, alpha=0.4)
     save_figure(fig, Path(path))
     plt.close(fig)
+
+
+def evaluate_files(
+    model: str | Path,
+    runs: Sequence[str | Path],
+    *,
+    skip_periods: int = 1,
+    noise_factor: float = 2.0,
+    plot: str | Path | None = None,
+    table_path: str | Path | None = None,
+    markdown: str | Path | None = None,
+) -> list[StabilityRow]:
+    """`compare` a model file (:meth:`rom.NfmMlpRom.load`) with forced harmonic CFD files
+    (`read_harmonic_run`) and write the requested outputs: PNG (`plot_work`), HDF5 table
+    (`write_table`), markdown table (`markdown_table`). Every run's time step must be the
+    model's sample time."""
+    from rom.model import NfmMlpRom
+    from solver.files import atomic_path
+
+    rom_model = NfmMlpRom.load(model)
+    read = [read_harmonic_run(p) for p in runs]
+    if not read:
+        raise RomInputError("no forced harmonic CFD files given")
+    dt = rom_model.sample_time_
+    for run in read:
+        step = float(run.t[1] - run.t[0])
+        if not math.isclose(step, dt, rel_tol=1e-6):
+            raise RomInputError(
+                f"{run.name}: time step {step!r} s differs from the model's {dt!r} s"
+            )
+    rows = compare(rom_model, read, skip_periods=skip_periods, noise_factor=noise_factor)
+    settings = {"model": str(model), "runs": [str(p) for p in runs],
+                "skip_periods": skip_periods, "noise_factor": noise_factor}  # fmt: skip
+    if plot is not None:
+        plot_work(plot, rows, title=f"{Path(model).name}: W per cycle, CFD vs ROM")
+    if table_path is not None:
+        write_table(table_path, rows, settings)
+    if markdown is not None:
+        with atomic_path(Path(markdown)) as tmp:
+            Path(tmp).write_text(markdown_table(rows))
+    return rows

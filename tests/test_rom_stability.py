@@ -142,3 +142,62 @@ def test_read_harmonic_run_from_attributes_and_from_cfd_provenance(tmp_path):
         f.create_group("history")
     with pytest.raises(RomFileError, match="history/t"):
         stability.read_harmonic_run(p3)
+
+
+def _fir_damper(delta, sign, dt=5e-4):
+    """C_MH_k = -0.3 (delta_k - D0) - sign 1e-4 (delta_k - delta_{k-1}) / dt: a spring and a
+    (sign = +1) damper or (-1) negative damper, exact for a ROM with one input delay."""
+    rate = np.diff(delta, prepend=delta[0]) / dt
+    return -0.3 * (delta - D0) - sign * 1e-4 * rate
+
+
+def test_cli_stability_on_a_linear_system(tmp_path):
+    import re
+
+    from typer.testing import CliRunner
+
+    import rom
+    from cosim.cli.main import app
+
+    u = D0 + math.radians(4.0) * rom.aprbs(3000, -1.0, 1.0, 5, 60, seed=3)
+    t = 5e-4 * np.arange(u.size)
+    train = tmp_path / "train.h5"
+    with h5py.File(train, "w") as f:
+        g = f.create_group("history")
+        g["t"], g["delta"], g["CMH"] = t, u, _fir_damper(u, +1)
+    runner = CliRunner()
+    model = tmp_path / "rom.h5"
+    small = ["--input-delays", "2", "--output-delays", "2", "--n-monte-carlo", "2",
+             "--max-local-models", "3", "--mlp-hidden", "none"]  # fmt: skip
+    result = runner.invoke(app, ["rom", "train", str(train), "-o", str(model), *small])
+    assert result.exit_code == 0, result.output
+    files = {}
+    for sign in (+1, -1):
+        for k in (0.3, 0.6):
+            th, dh = stability.harmonic_signal(k, A, D0, n_periods=3.0)
+            path = tmp_path / f"h_{sign:+d}_{k}.h5"
+            with h5py.File(path, "w") as f:
+                g = f.create_group("history")
+                g["t"], g["delta"], g["CMH"] = th, dh, _fir_damper(dh, sign)
+                f.attrs.update({"k": k, "amplitude": A, "delta_0": D0})
+            files.setdefault(sign, []).append(str(path))
+    png, table = tmp_path / "w.png", tmp_path / "w.h5"
+    args = ["rom", "stability", str(model), *files[+1], "--plot", str(png), "--table", str(table)]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    assert "2 of 2 rows above the noise within 20 %" in result.output
+    assert "goal met" in result.output
+    assert png.stat().st_size > 10_000
+    with h5py.File(table) as f:
+        np.testing.assert_allclose(f["k"][()], [0.3, 0.6])
+        assert np.all(f["W_cfd"][()] < 0) and np.all(np.abs(f["rel_err"][()]) < 0.05)
+        assert "code_version" in f.attrs
+    md = tmp_path / "w.md"
+    result = runner.invoke(app, ["rom", "stability", str(model), *files[-1], "--markdown", str(md)])
+    assert result.exit_code == 0, result.output
+    assert "goal NOT met" in result.output
+    assert len(re.findall(r"\*\*opposite\*\*", md.read_text())) == 2
+    assert (tmp_path / "rom_stability.png").is_file()  # the default beside the model
+    result = runner.invoke(app, ["rom", "stability", str(model), str(train)])
+    assert result.exit_code == 2
+    assert "not a forced harmonic run" in " ".join(result.output.split())

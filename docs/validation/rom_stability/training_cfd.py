@@ -1,0 +1,116 @@
+"""Forced-motion Euler CFD with training signals designed for the buzz case (issue 19).
+
+Same setup as the harmonic reference (`harmonic_cfd.py`: NACA 65(1)-213, M 0.82, alpha -1 deg,
+coarse grid, dt 5e-4 s), every signal about the free-aileron equilibrium delta_0 (read from
+``harmonic/equilibrium.h5``), starting with ``START_HOLD`` steps at delta_0 (the steady start):
+
+* ``aprbs_d0``: APRBS (`rom.aprbs`) with levels delta_0 +- 6 deg and holds 26..206 steps
+  (T_B/4 .. 2 T_B of the period T_B = 103 steps at k = 0.45, our Euler buzz), rate limited to
+  1 deg per step;
+* ``chirp``: four linear chirps in k from 0.2 to 1.0 (phase continuous), each
+  ``n / 4`` steps, amplitudes 0.5, 1, 3, 6 deg (the amplitude ramped linearly between them over
+  the first 10 % of each chirp, so delta is continuous);
+* ``aprbs_chirp``: the sum of an APRBS of levels +-2 deg (holds 26..206) and a chirp of 2 deg
+  in k 0.2..1.0 repeated four times.
+
+Each run is `solver.runs.run_forced` with a `solver.motion.Table` (linear) of the signal:
+results file ``train_<name>.h5`` (history, provenance; written through a temporary file), a
+checkpoint every 100 steps, resumed by the same command; a finished file is skipped.
+
+    NUMBA_NUM_THREADS=1 python docs/validation/rom_stability/training_cfd.py chirp aprbs_d0 \
+        [--steps 4000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from rom import aprbs
+from solver.motion import Table
+from solver.runs import run_forced
+from solver.stepper import CfdConfig
+
+HERE = Path(__file__).resolve().parent
+BASE = {"airfoil": "naca651213", "mach": 0.82, "alpha_deg": -1.0, "grid": "coarse", "dt": 5e-4}
+START_HOLD = 60
+HOLDS = (26, 206)
+U_INF, DT = 270.0, 5e-4
+
+
+def _rate_limited(levels_deg: np.ndarray, max_rate_deg: float) -> np.ndarray:
+    """Levels followed from 0 at most max_rate_deg per step."""
+    out = np.empty_like(levels_deg)
+    prev = 0.0
+    for i in range(out.size):
+        prev = out[i] = prev + np.clip(levels_deg[i] - prev, -max_rate_deg, max_rate_deg)
+    return out
+
+
+def _chirp(n: int, k0: float, k1: float, repeats: int) -> np.ndarray:
+    """sin(phase) of `repeats` linear sweeps of k from k0 to k1 over n samples, phase
+    continuous (phase = cumulative sum of omega dt)."""
+    seg = np.linspace(0.0, 1.0, n // repeats, endpoint=False)
+    k = np.tile(k0 + (k1 - k0) * seg, repeats)
+    k = np.concatenate((k, np.full(n - k.size, k1)))
+    phase = np.concatenate(([0.0], np.cumsum(k * U_INF * DT)[:-1]))
+    return np.sin(phase)
+
+
+def signal(name: str, n_steps: int, seed: int = 19) -> np.ndarray:
+    """The deflection offsets from delta_0 in degrees at t_i = i dt, i = 0..n_steps."""
+    n = n_steps + 1 - START_HOLD
+    if name == "aprbs_d0":
+        body = _rate_limited(aprbs(n, -6.0, 6.0, *HOLDS, seed=seed), 1.0)
+    elif name == "chirp":
+        quarter = n // 4
+        amps = [0.5, 1.0, 3.0, 6.0]
+        env = np.empty(n)
+        for j, a in enumerate(amps):
+            stop = n if j == 3 else (j + 1) * quarter
+            env[j * quarter : stop] = a
+            ramp = quarter // 10
+            if j:
+                env[j * quarter : j * quarter + ramp] = np.linspace(amps[j - 1], a, ramp)
+        body = env * _chirp(n, 0.2, 1.0, 4)
+    elif name == "aprbs_chirp":
+        steps = _rate_limited(aprbs(n, -2.0, 2.0, *HOLDS, seed=seed), 1.0)
+        body = steps + 2.0 * _chirp(n, 0.2, 1.0, 4)
+    else:
+        raise SystemExit(f"unknown signal {name!r}: aprbs_d0, chirp, aprbs_chirp")
+    return np.concatenate((np.zeros(START_HOLD), body))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("names", nargs="+")
+    parser.add_argument("--steps", type=int, default=4000)
+    args = parser.parse_args()
+    with h5py.File(HERE / "harmonic" / "equilibrium.h5", "r") as f:
+        d0 = float(f.attrs["delta_0"])
+    out_dir = HERE / "training"
+    out_dir.mkdir(exist_ok=True)
+    for name in args.names:
+        out = out_dir / f"train_{name}.h5"
+        if out.is_file():
+            print(f"{out.name}: done", flush=True)
+            continue
+        delta = d0 + np.radians(signal(name, args.steps))
+        t = DT * np.arange(delta.size)
+        ckpt = out.with_suffix(".checkpoint.h5")
+        print(f"{out.name}: delta {math.degrees(delta.min()):.2f}..{math.degrees(delta.max()):.2f}"
+              f" deg, {args.steps} steps", flush=True)  # fmt: skip
+        run_forced(
+            CfdConfig(**BASE), Table(t, delta), args.steps * DT, out, checkpoint=ckpt,
+            resume=ckpt if ckpt.is_file() else None,
+        )  # fmt: skip
+        ckpt.unlink(missing_ok=True)
+        print(f"{out.name}: written", flush=True)
+
+
+if __name__ == "__main__":
+    main()
