@@ -76,20 +76,26 @@ def train(
         Path | None,
         typer.Option(help="Finished members kept here (default <output>.checkpoint.h5)."),
     ] = None,
+    overwrite: Annotated[
+        bool, typer.Option(help="Replace an existing model file (never a training file).")
+    ] = False,
 ) -> None:
     """Train the ROM on forced-motion CFD data (delta -> C_MH) and save it.
 
     Finished members are kept in a checkpoint file: after Ctrl-C or a crash the same command
-    trains only the missing ones. The checkpoint is removed when the model is written.
+    trains only the missing ones. The checkpoint is removed when the model is written. The
+    model file records what it was trained on (`buzzsim rom info`).
     """
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     from rom.errors import RomFileError, RomInputError
     from rom.workflows import train_file
+    from solver.errors import ConfigError
 
     console = Console()
     names = tuple(p.strip() for p in premise.split(",") if p.strip())
+    kept = checkpoint or output.with_suffix(".checkpoint.h5")
     try:
         with Progress(
             "[bold]training members", BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -104,14 +110,71 @@ def train(
                 split_patience=split_patience, split_loss=split_loss, ridge=ridge,
                 random_state=random_state, n_jobs=n_jobs,
                 progress=lambda done, total: bar.update(task, completed=done),
-                checkpoint=checkpoint or output.with_suffix(".checkpoint.h5"),
+                checkpoint=kept, overwrite=overwrite,
             )  # fmt: skip
-    except (RomInputError, RomFileError) as err:
+    except (RomInputError, RomFileError, ConfigError) as err:
         _fail(console, err)
+    except KeyboardInterrupt:
+        console.print(
+            f"[yellow]interrupted[/yellow]: {_members_in(kept)} finished member(s) kept in "
+            f"{kept}; run the same command again to train only the missing ones"
+        )
+        raise typer.Exit(code=130) from None
     console.print(
         f"wrote {output}: {model.n_monte_carlo} members, local models "
         f"{model.n_local_models_.tolist()}, sample time {model.sample_time_:g} s"
     )
+
+
+def _members_in(checkpoint: Path) -> int:
+    """Finished members in a training checkpoint (0 if there is none)."""
+    import h5py
+
+    try:
+        with h5py.File(checkpoint, "r") as f:
+            return sum(name.startswith("member_") for name in f)
+    except OSError:
+        return 0
+
+
+@app.command()
+def info(
+    model: Annotated[Path, typer.Argument(help="Model file written by `buzzsim rom train`.")],
+) -> None:
+    """What a model is and what it was trained on: structure, training record, provenance."""
+    import json
+
+    import h5py
+    from rich.console import Console
+
+    from rom.errors import RomFileError
+    from rom.model import NfmMlpRom
+    from rom.validity import TrainingRecord
+
+    console = Console()
+    try:
+        rom_model = NfmMlpRom.load(model)
+    except RomFileError as err:
+        _fail(console, err)
+    with h5py.File(model, "r") as f:
+        attrs = dict(f.attrs)
+    mlp = "none" if rom_model.mlp_hidden is None else ",".join(map(str, rom_model.mlp_hidden))
+    console.print(
+        f"[bold]{model}[/bold]: NFM-MLP ensemble of {len(rom_model.members_)} members, local "
+        f"models {rom_model.n_local_models_.tolist()}\n"
+        f"delays: m = {rom_model.input_delays} (input), n = {rom_model.output_delays} (output); "
+        f"premise {', '.join(rom_model.premise_)}; MLP {mlp}; sample time "
+        f"{rom_model.sample_time_:g} s"
+    )
+    for line in TrainingRecord.from_attrs(attrs).describe():
+        console.print(line)
+    settings = json.loads(attrs.get("settings", "{}"))
+    console.print(
+        f"made by buzzsim {attrs.get('code_version', '?')} on {attrs.get('date', '?')}: "
+        f"{attrs.get('command', '?')}"
+    )
+    if settings:
+        console.print("settings: " + ", ".join(f"{k}={v}" for k, v in sorted(settings.items())))
 
 
 @app.command()

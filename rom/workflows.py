@@ -6,27 +6,44 @@ CFD result files (`buzzsim cfd forced`) hold a group ``history`` with 1-D datase
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from rom.errors import RomFileError, RomInputError
 from rom.metrics import fit_factor
 from rom.model import DEFAULT_PREMISE, NfmMlpRom
+from rom.validity import TrainingRecord, training_record
 from solver.files import save_figure
 
 
 @dataclass(frozen=True)
 class History:
-    """A forced-motion time history: t [s], delta [rad], C_MH, and its sample time [s]."""
+    """A forced-motion time history: t [s], delta [rad], C_MH, its sample time [s] and the CFD
+    settings its provenance records (``settings["cfd"]`` of `buzzsim cfd`, or the reproduce
+    pipeline's ``source_parameters["cfd"]``; empty if none)."""
 
     t: np.ndarray
     delta: np.ndarray
     cmh: np.ndarray
     sample_time: float
+    cfd: dict = field(default_factory=dict)
+
+
+def _cfd_settings(attrs: Any) -> dict:
+    for key in ("settings", "source_parameters"):
+        try:
+            cfd = json.loads(attrs[key])["cfd"]
+        except (KeyError, ValueError, TypeError):
+            continue
+        if isinstance(cfd, dict):
+            return cfd
+    return {}
 
 
 def read_history(path: str | Path) -> History:
@@ -47,6 +64,7 @@ def read_history(path: str | Path) -> History:
         if missing:
             raise RomFileError(f"{path}: history lacks the dataset(s) {', '.join(missing)}")
         t, delta, cmh = (np.asarray(group[name][()], dtype=float) for name in ("t", "delta", "CMH"))
+        cfd = _cfd_settings(f.attrs)
     if not t.ndim == delta.ndim == cmh.ndim == 1 or not t.size == delta.size == cmh.size:
         raise RomInputError(
             f"{path}: history t, delta, CMH must be 1-D of one length, got shapes "
@@ -61,7 +79,7 @@ def read_history(path: str | Path) -> History:
             f"{path}: the time step must be uniform and > 0; t[1]-t[0] = {dt!r} s, steps range "
             f"{steps.min()!r}..{steps.max()!r} s"
         )
-    return History(t=t, delta=delta, cmh=cmh, sample_time=dt)
+    return History(t=t, delta=delta, cmh=cmh, sample_time=dt, cfd=cfd)
 
 
 def train_file(
@@ -85,13 +103,25 @@ def train_file(
     n_jobs: int = 1,
     progress: Callable[[int, int], None] | None = None,
     checkpoint: str | Path | None = None,
+    overwrite: bool = False,
 ) -> NfmMlpRom:
     """Train a :class:`rom.NfmMlpRom` on one or more CFD histories and save it to ``output``.
 
     Every keyword is the :class:`rom.NfmMlpRom` hyperparameter of the same name (defaults: the
     paper's configuration, Sec. 4.2); all files must share one sample time. ``checkpoint``
     keeps the finished members (see ``NfmMlpRom.fit``) and is removed once the model is saved.
+    The model file records what it was trained on (`rom.validity`: delta range, Mach, alpha,
+    Re, sample time, the files' names and SHA-256, the free-run fit factor on each). An
+    existing ``output`` is refused unless ``overwrite``, one that is a training file always;
+    output and checkpoint are locked while training (`solver.files`).
     """
+    from solver.files import OutputLock, check_outputs
+
+    output = Path(output)
+    checkpoint = Path(checkpoint) if checkpoint is not None else None
+    check_outputs(
+        [output, checkpoint], inputs=data, overwrite=overwrite, replaceable=[checkpoint]
+    )
     histories = [read_history(p) for p in data]
     if not histories:
         raise RomInputError("no training data files given")
@@ -118,17 +148,38 @@ def train_file(
         random_state=random_state,
         n_jobs=n_jobs,
     )
-    model.fit(
-        [h.delta for h in histories],
-        [h.cmh for h in histories],
-        sample_time=dt,
-        progress=progress,
-        checkpoint=checkpoint,
-    )
-    model.save(output)
+    with OutputLock([output, checkpoint]):
+        model.fit(
+            [h.delta for h in histories],
+            [h.cmh for h in histories],
+            sample_time=dt,
+            progress=progress,
+            checkpoint=checkpoint,
+        )
+        save_with_record(model, output, data, histories)
     if checkpoint is not None:
-        Path(checkpoint).unlink(missing_ok=True)
+        checkpoint.unlink(missing_ok=True)
     return model
+
+
+def save_with_record(
+    model: NfmMlpRom, output: Path, files: Sequence[str | Path], histories: Sequence[History]
+) -> TrainingRecord:
+    """Save ``model`` to ``output`` (atomically) with the record of its training data
+    (`rom.validity`), the free-run fit factor (eq. 6) on each training history included."""
+    import h5py
+
+    from solver.files import atomic_path
+
+    fits = [fit_factor(h.cmh, model.simulate(h.delta)) for h in histories]
+    record = training_record(
+        files, [h.delta for h in histories], model.sample_time_, fits, [h.cfd for h in histories]
+    )
+    with atomic_path(output) as tmp:
+        model.save(tmp)
+        with h5py.File(tmp, "a") as f:
+            f.attrs.update(record.attrs())
+    return record
 
 
 @dataclass(frozen=True)

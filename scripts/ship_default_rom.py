@@ -7,12 +7,17 @@ under the given folder (the default `PaperStudy`, or the sizes given as options)
 
 * rom/data/cfd_aprbs_m082.h5: group ``history`` (t, delta, CMH, CL, CD, CM, sub-iterations,
   residual drops; gzip) with the stage's provenance, CFD configuration and solver fingerprint;
-* rom/data/buzzsim_default_rom.h5: the model file (`rom.NfmMlpRom.save` layout), plus
-  attributes naming the data it was trained on, its training fit factor and the largest
-  |delta| it saw (``training_delta_max``, rad: `cosim.study.demo` analyses only within it).
+* rom/data/buzzsim_default_rom.h5: the model file (`rom.NfmMlpRom.save` layout), plus its
+  training record (`rom.validity`: the data it was trained on with its SHA-256, Mach, alpha,
+  Re, the delta range and the guard ``training_delta_max`` (rad), the training fit factor).
 
 It checks that the shipped model loads and simulates the training signal exactly as the
 pipeline's model does.
+
+    python3 scripts/ship_default_rom.py --record-only
+
+rewrites only the training record of the shipped model (from the shipped training data), for
+a model shipped before the record had all its entries.
 """
 
 from __future__ import annotations
@@ -46,18 +51,43 @@ def _copy_tree(src: h5py.Group, dst: h5py.Group) -> None:
                 dst[name].attrs[key] = value
 
 
+def write_record(model_file: Path, data_file: Path, fit: float) -> None:
+    """The training record (`rom.validity`) of the shipped model, from the shipped data; the
+    pipeline's CFD settings do not name the Reynolds number: it ran at CfdConfig's default."""
+    from rom.validity import training_record
+    from rom.workflows import read_history
+    from solver.files import atomic_path
+    from solver.stepper import CfdConfig
+
+    history = read_history(data_file)
+    cfd = {"reynolds": CfdConfig().reynolds, **history.cfd}
+    record = training_record([data_file], [history.delta], history.sample_time, [fit], [cfd])
+    with atomic_path(model_file) as tmp:
+        shutil.copyfile(model_file, tmp)
+        with h5py.File(tmp, "a") as dst:
+            dst.attrs.update(record.attrs())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("root", type=Path, help="the pipeline folder (buzzsim reproduce -o)")
+    parser.add_argument("root", type=Path, nargs="?", help="the pipeline folder (-o of reproduce)")
     parser.add_argument("--train-steps", type=int, default=PaperStudy().train_steps)
     parser.add_argument("--grid", default=PaperStudy().grid)
+    parser.add_argument("--record-only", action="store_true", help="rewrite the record only")
     args = parser.parse_args()
+    data_out, model_out = DATA_DIR / DEFAULT_TRAINING_DATA, DATA_DIR / DEFAULT_MODEL
+    if args.record_only:
+        fit = float(h5py.File(model_out).attrs["training_fit_factor_CMH"])
+        write_record(model_out, data_out, fit)
+        print(f"wrote the training record of {model_out}")
+        return
+    if args.root is None:
+        parser.error("give the pipeline folder, or --record-only")
     study = PaperStudy(train_steps=args.train_steps, grid=args.grid)
     pipe = paper_pipeline(study, args.root)
     for name in ("cfd_training", "rom", "rom_training_fit"):
         if not pipe.is_done(name):
             raise SystemExit(f"stage {name} is not finished under {args.root}")
-    data_out = DATA_DIR / DEFAULT_TRAINING_DATA
     with h5py.File(pipe.output_path("cfd_training")) as src, h5py.File(data_out, "w") as dst:
         for key in PROVENANCE:
             if key in src.attrs:
@@ -72,16 +102,12 @@ def main() -> None:
             "ROM (see rom/data/README.md)"
         )
         _copy_tree(src["history"], dst.create_group("history"))
-    model_out = DATA_DIR / DEFAULT_MODEL
     model_src = model_path(pipe.output_path("rom"))
     shutil.copyfile(model_src, model_out)
     with h5py.File(model_out, "a") as dst:
-        fit = dict(h5py.File(pipe.output_path("rom_training_fit")).attrs)
-        dst.attrs["trained_on"] = DEFAULT_TRAINING_DATA
-        dst.attrs["training_fit_factor_CMH"] = float(fit["fit_factor_CMH"])
         dst.attrs["rom_stage_key"] = str(h5py.File(pipe.output_path("rom")).attrs["key"])
-        delta_train = h5py.File(data_out)["history/delta"][()]
-        dst.attrs["training_delta_max"] = float(np.max(np.abs(delta_train)))  # rad
+    fit = dict(h5py.File(pipe.output_path("rom_training_fit")).attrs)
+    write_record(model_out, data_out, float(fit["fit_factor_CMH"]))
     from rom import NfmMlpRom
 
     delta = h5py.File(data_out)["history/delta"][()]

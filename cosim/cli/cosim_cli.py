@@ -9,11 +9,18 @@
 
 The options map onto `cosim.coupling.buzz.run_buzz` (the aero FMU is built from --rom
 [--rom-native] / the CFD options, once, into the buzzsim cache). Results: HDF5 (-o) with
-provenance, CSV and PNG beside it.
+provenance, CSV and PNG beside it; an existing one is refused unless --overwrite (never the
+ROM file itself), and all are locked while the run lasts (`solver.files`).
+
+Exit codes: 0 completed; 1 failed, interrupted or stopped where delta left the ROM's training
+range (the steps up to there are written); 2 bad input (nothing run); 3 completed with
+--allow-extrapolation but marked invalid beyond the training range.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated
 
@@ -42,6 +49,8 @@ def _aero_fmu(aero: str, rom: Path | None, cfd: dict, rom_native: bool = False) 
             from rom.data import default_model_path
 
             rom = default_model_path()
+        if not rom.is_file():
+            raise ConfigError(f"--rom {str(rom)!r} does not exist: give a ROM .h5 or .fmu file")
         if rom.suffix == ".fmu":
             if rom_native:
                 raise ConfigError(
@@ -49,12 +58,24 @@ def _aero_fmu(aero: str, rom: Path | None, cfd: dict, rom_native: bool = False) 
                     "already: give the .h5 or drop --rom-native"
                 )
             return rom
+        from rom.model import NfmMlpRom
+
+        NfmMlpRom.load(rom)  # a broken model file is named here, not as the FMU's copy
         if rom_native:
             return cached_native_rom_fmu(rom, default_cache_dir())
         return cached_fmu("rom", default_cache_dir(), resources={"rom_model.h5": rom})
     if aero == "cfd":
         return cached_fmu("cfd", default_cache_dir(), parameters=cfd)
     raise ConfigError(f"--aero {aero!r} is not known: choose rom or cfd")
+
+
+def _training(aero: str, rom: Path | None):
+    """The training record of a ROM model file given as --rom (None: from the FMU itself)."""
+    if aero != "rom" or rom is None or rom.suffix == ".fmu":
+        return None
+    from rom.validity import TrainingRecord
+
+    return TrainingRecord.read(rom)
 
 
 def _report(result, analysis, written) -> None:
@@ -69,6 +90,12 @@ def _report(result, analysis, written) -> None:
         console.print(f"[yellow]warning:[/yellow] {warning}")
     if analysis is not None:
         console.print(analysis.summary())
+    if result.valid_points is not None:
+        console.print(
+            f"[red]INVALID[/red] from t = {result.time[min(result.valid_points, n)]:.6g} s on "
+            "(outside the aerodynamic model's training range): the analysis covers the valid "
+            "part only; the CSV column 'valid' and the HDF5 dataset 'valid' mark the rest"
+        )
     for path in written:
         console.print(f"wrote {path}")
 
@@ -113,6 +140,14 @@ def cosim(
         0, help="Checkpoint OUTPUT.ckpt.h5 every N steps (0: only on Ctrl-C)."
     ),
     resume: bool = typer.Option(False, help="Continue from OUTPUT.ckpt.h5 if it exists."),
+    overwrite: bool = typer.Option(
+        False, help="Replace existing outputs (never one that is also an input)."
+    ),
+    allow_extrapolation: bool = typer.Option(
+        False,
+        help="Run on beyond the ROM's training range (delta, Mach), the result marked invalid "
+        "from there (exit code 3); default: refuse / stop there.",
+    ),
 ) -> None:
     """Buzz co-simulation: hinge FMU (eq. 4) + ROM or CFD FMU; `run CONFIG.toml` for others."""
     if ctx.invoked_subcommand is not None:
@@ -123,57 +158,100 @@ def cosim(
     from cosim.coupling.runner import analyze_result, save_outputs
     from cosim.export.fmu_build import FmuBuildError
     from cosim.export.native_build import NativeBuildError
-    from rom.errors import RomFileError
+    from rom.errors import RomFileError, RomInputError
     from solver.errors import ConfigError
 
     settings = {k: (str(v) if isinstance(v, Path) else v) for k, v in ctx.params.items()}
-    try:
-        cfd = {
-            "model": cfd_model,
-            "airfoil": cfd_airfoil,
-            "mach": mach,
-            "alpha_deg": alpha,
-            "grid": cfd_grid,
-            "limiter": cfd_limiter,
-            "subiter_max": float(cfd_subiter),
-            "dt": cfd_dt,
-        }
-        aero_fmu = _aero_fmu(aero, rom, cfd, rom_native)
-        with progress_bar(f"{aero} buzz", progress) as on_step:
-            result = run_buzz(
-                aero_fmu,
-                mach=mach,
-                delta_start_deg=delta_start,
-                t_end=t_end,
-                step=step,
-                inertia=inertia,
-                stiffness=stiffness,
-                scheme=scheme,
-                iterate=iterate,
-                tolerance=tolerance,
-                moment_hold=moment_hold,
-                on_step=on_step,
-                checkpoint=output.with_suffix(".ckpt.h5"),
-                checkpoint_every=checkpoint_every,
-                resume=resume,
-            )
-    except (ConfigError, FmuBuildError, FmuCallError, NativeBuildError, RomFileError) as exc:
-        _console().print(f"[red]error:[/red] {exc}")
-        raise typer.Exit(code=1) from exc
-    if result.status == "completed":
-        output.with_suffix(".ckpt.h5").unlink(missing_ok=True)
-    analysis = analyze_result(result, delta="hinge.delta", c_mh="aero.C_MH", mach=mach)
-    written = save_outputs(
-        result,
-        hdf5=output,
-        csv=output.with_suffix(".csv") if csv else None,
-        plot=output.with_suffix(".png") if plot else None,
-        analysis=analysis,
-        settings={"cli": settings, "aero_fmu": str(aero_fmu)},
-    )
+    ckpt = output.with_suffix(".ckpt.h5")
+    files = {"hdf5": output, "csv": output.with_suffix(".csv") if csv else None}
+    files["plot"] = output.with_suffix(".png") if plot else None
+    resumable = [ckpt, *(files.values() if resume and ckpt.is_file() else [])]
+    with _guarded_outputs([*files.values(), ckpt], [rom], overwrite, resumable):
+        try:
+            cfd = {
+                "model": cfd_model,
+                "airfoil": cfd_airfoil,
+                "mach": mach,
+                "alpha_deg": alpha,
+                "grid": cfd_grid,
+                "limiter": cfd_limiter,
+                "subiter_max": float(cfd_subiter),
+                "dt": cfd_dt,
+            }
+            aero_fmu = _aero_fmu(aero, rom, cfd, rom_native)
+            with progress_bar(f"{aero} buzz", progress) as on_step:
+                result = run_buzz(
+                    aero_fmu,
+                    mach=mach,
+                    delta_start_deg=delta_start,
+                    t_end=t_end,
+                    step=step,
+                    inertia=inertia,
+                    stiffness=stiffness,
+                    scheme=scheme,
+                    iterate=iterate,
+                    tolerance=tolerance,
+                    moment_hold=moment_hold,
+                    on_step=on_step,
+                    checkpoint=ckpt,
+                    checkpoint_every=checkpoint_every,
+                    resume=resume,
+                    training=_training(aero, rom),
+                    allow_extrapolation=allow_extrapolation,
+                )
+        except (ConfigError, RomInputError, RomFileError) as exc:
+            _console().print(f"[red]error:[/red] {exc}")
+            raise typer.Exit(code=2) from exc
+        except (FmuBuildError, FmuCallError, NativeBuildError) as exc:
+            _console().print(f"[red]error:[/red] {exc}")
+            raise typer.Exit(code=1) from exc
+        if result.status == "completed":
+            ckpt.unlink(missing_ok=True)
+        if result.status == "failed" and len(result.time) <= 1:  # nothing computed: keep files
+            _console().print(f"[red]failed at the start[/red]: {result.message}; nothing written")
+            raise typer.Exit(code=1)
+        analysis = analyze_result(result, delta="hinge.delta", c_mh="aero.C_MH", mach=mach)
+        case = (
+            f"ROM {'(native) ' if rom_native else ''}{rom.name if rom else 'shipped'}"
+            if aero == "rom" else f"CFD {cfd_model} {cfd_grid}, alpha {alpha:g} deg"
+        )  # fmt: skip
+        written = save_outputs(
+            result,
+            **files,
+            analysis=analysis,
+            settings={"cli": settings, "aero_fmu": str(aero_fmu)},
+            title=f"{case}, M {mach:g}, I_H {inertia:g} kg m^2/m",
+        )
     _report(result, analysis, written)
     if result.status != "completed":
         raise typer.Exit(code=1)
+    if result.valid_points is not None:
+        raise typer.Exit(code=3)
+
+
+@contextmanager
+def _guarded_outputs(
+    outputs: list[Path | None],
+    inputs: list[Path | None],
+    overwrite: bool,
+    replaceable: list[Path | None],
+) -> Iterator[None]:
+    """Check the outputs before the run (`solver.files.check_outputs`) and lock them while it
+    lasts; a refusal is one error line and exit code 2."""
+    from solver.errors import ConfigError
+    from solver.files import OutputLock, check_outputs
+
+    try:
+        check_outputs(outputs, inputs=inputs, overwrite=overwrite, replaceable=replaceable)
+        lock = OutputLock(outputs)
+        lock.__enter__()
+    except ConfigError as exc:
+        _console().print(f"[red]error:[/red] {exc}")
+        raise typer.Exit(code=2) from exc
+    try:
+        yield
+    finally:
+        lock.__exit__(None, None, None)
 
 
 @app.command("run")
@@ -181,6 +259,9 @@ def run_command(
     config: Annotated[Path, typer.Argument(help="TOML configuration (cosim/coupling/config.py).")],
     progress: bool = typer.Option(True, help="Show a progress bar."),
     resume: bool = typer.Option(False, help="Continue from the output's checkpoint if it exists."),
+    overwrite: bool = typer.Option(
+        False, help="Replace existing outputs (never one that is also an input)."
+    ),
 ) -> None:
     """Co-simulate the FMUs, parameters and connections of a TOML configuration."""
     from cosim.cli.progress import progress_bar
@@ -192,11 +273,20 @@ def run_command(
 
     try:
         cfg = load_config(config)
-        with progress_bar(config.stem, progress) as on_step:
-            result, analysis, written = run_config(cfg, on_step=on_step, resume=resume)
-    except (ConfigError, FmuBuildError, FmuCallError, KeyError) as exc:
+    except ConfigError as exc:
         _console().print(f"[red]error:[/red] {exc}")
-        raise typer.Exit(code=1) from exc
+        raise typer.Exit(code=2) from exc
+    files = [Path(v) for k, v in cfg.outputs.items() if k in ("hdf5", "csv", "plot")]
+    ckpt = Path(cfg.outputs["checkpoint"]) if "checkpoint" in cfg.outputs else None
+    resumable = [ckpt, *(files if resume and ckpt and ckpt.is_file() else [])]
+    inputs = [config, *(spec.path for spec in cfg.fmus if getattr(spec, "path", None))]
+    with _guarded_outputs([*files, ckpt], inputs, overwrite, resumable):
+        try:
+            with progress_bar(config.stem, progress) as on_step:
+                result, analysis, written = run_config(cfg, on_step=on_step, resume=resume)
+        except (ConfigError, FmuBuildError, FmuCallError, KeyError) as exc:
+            _console().print(f"[red]error:[/red] {exc}")
+            raise typer.Exit(code=1) from exc
     _report(result, analysis, written)
     if result.status != "completed":
         raise typer.Exit(code=1)

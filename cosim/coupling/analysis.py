@@ -8,7 +8,7 @@ On the analysis window (the last part of the run, after the transient):
 * reduced frequency k = 2 pi f c_ref / U_inf (full chord; Zahn & Breitsamter 2020, Table 1);
 * amplitude (max - min) / 2 of delta and of C_MH over the last full period, and the ratio of
   the last period's delta amplitude to the first one's in the window: ~1 on a limit cycle,
-  < 1 for a decaying, > 1 for a growing oscillation.
+  < 1 for a decaying, > 1 for a growing oscillation (no verdict from a single period).
 """
 
 from __future__ import annotations
@@ -142,8 +142,10 @@ def analyze_buzz(
 
     first = amplitude(dw, crossings[0], crossings[1])
     last = amplitude(dw, crossings[-2], crossings[-1])
-    ratio = last / first if first > 0.0 else math.nan
-    if abs(ratio - 1.0) <= LIMIT_CYCLE_TOLERANCE:
+    ratio = last / first if first > 0.0 and periods >= 2 else math.nan
+    if periods < 2:  # one period is compared with itself: no verdict
+        behaviour = "undetermined (one period in the window)"
+    elif abs(ratio - 1.0) <= LIMIT_CYCLE_TOLERANCE:
         behaviour = "limit cycle"
     else:
         behaviour = "decaying" if ratio < 1.0 else "growing"

@@ -14,9 +14,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from cosim.coupling.master import Connection, CosimResult, FmuSpec, MasterOptions, cosimulate
+from solver.errors import ConfigError
 from solver.freestream import FreeStream
+
+if TYPE_CHECKING:
+    from rom.validity import TrainingRecord
 
 I_H_PAPER = 0.554  # kg m^2 per m of span (Zahn & Breitsamter 2020, Section 4.2.2)
 DEFAULT_STEP = 5e-4  # s: the paper's Delta tau = 0.135 at U_inf = 270 m/s
@@ -91,6 +96,8 @@ def run_buzz(
     checkpoint: str | Path | None = None,
     checkpoint_every: int = 0,
     resume: bool = False,
+    training: TrainingRecord | None = None,
+    allow_extrapolation: bool = False,
 ) -> CosimResult:
     """Co-simulate aileron buzz with the given aerodynamics FMU.
 
@@ -99,7 +106,9 @@ def run_buzz(
     aero_fmu
         FMU with input `delta` (rad) and output `C_MH`: the ROM or CFD FMU.
     mach
-        Free-stream Mach number; q_inf = FreeStream(mach).q_inf (U_inf = 270 m/s, Re 20.7e6).
+        Free-stream Mach number of every FMU in the loop: q_inf = FreeStream(mach).q_inf of the
+        hinge (U_inf = 270 m/s, Re 20.7e6) and the ``mach`` parameter of an aero FMU that has
+        one (the CFD FMU); a ROM trained at another Mach number is refused.
     delta_start_deg
         Initial deflection (deg, > 0 trailing edge up), released at rest.
     t_end, step
@@ -122,9 +131,30 @@ def run_buzz(
     checkpoint, checkpoint_every, resume
         Checkpoint file, its interval in steps (0: only on Ctrl-C), and whether to continue
         from it (`cosim.coupling.master.cosimulate`).
+    training, allow_extrapolation
+        The ROM's training record (default: the one embedded in a ROM FMU,
+        `cosim.coupling.validity.fmu_training_record`). A Mach number outside it is refused
+        (RomValidityError) and the run stops where |delta| leaves its range; with
+        ``allow_extrapolation`` the run goes on (the ROM FMU's ``allow_extrapolation``
+        parameter is set) and the result is marked invalid from there
+        (`CosimResult.valid_points`; a Mach number outside the record: invalid from t_0).
     """
+    from cosim.coupling.validity import fmu_training_record
     from cosim.export.cache import cached_fmu, default_cache_dir
+    from rom.validity import RomValidityError
 
+    if step is not None and not step > 0:
+        raise ConfigError(f"step={step!r} s is not allowed: need step > 0 (or None: the FMU's)")
+    training = training if training is not None else fmu_training_record(aero_fmu)
+    mach_valid = True
+    if training is not None:
+        try:
+            training.check_mach(mach)
+        except RomValidityError:
+            if not allow_extrapolation:
+                raise
+            mach_valid = False
+    aero_parameters = _aero_parameters(aero_fmu, mach, aero_parameters, allow_extrapolation)
     freestream = FreeStream(mach=mach)
     hinge_fmu = hinge_fmu or cached_fmu("hinge", default_cache_dir())
     fmus, connections, record = buzz_loop(
@@ -137,13 +167,16 @@ def run_buzz(
         aero_parameters=aero_parameters,
         moment_hold=moment_hold,
     )
+    bound = training.delta_max if training is not None else None
     options = MasterOptions(
         t_end=t_end,
-        step=step or default_step(aero_fmu),
+        step=step if step is not None else default_step(aero_fmu),
         scheme=scheme,
         iterate=iterate,
         tolerance=tolerance,
         record=record,
+        bounds=(("hinge.delta", bound),) if bound else (),
+        out_of_bounds="mark" if allow_extrapolation else "stop",
     )
     result = cosimulate(
         fmus,
@@ -155,4 +188,35 @@ def run_buzz(
         resume=resume,
     )
     result.settings["freestream"] = freestream.as_dict()
+    if not mach_valid:
+        result.valid_points = 0
+        result.message = (
+            f"mach={mach!r} is outside the ROM's training record {training.mach_range}: "
+            "the whole result is invalid"
+        )
     return result
+
+
+def _aero_parameters(
+    aero_fmu: str | Path,
+    mach: float,
+    given: Mapping[str, float | str] | None,
+    allow_extrapolation: bool,
+) -> dict[str, float | str | bool]:
+    """The aero FMU's parameters: the loop's Mach number where the FMU has a ``mach``
+    parameter (a different one in ``given`` is refused), ``allow_extrapolation`` where it has
+    that switch (the ROM FMU), then the given ones."""
+    from fmpy import read_model_description
+
+    names = {v.name for v in read_model_description(str(aero_fmu)).modelVariables}
+    params: dict[str, float | str | bool] = dict(given or {})
+    if "mach" in names:
+        if "mach" in params and not math.isclose(float(params["mach"]), mach):
+            raise ConfigError(
+                f"aero parameter mach={params['mach']!r} differs from the loop's mach={mach!r}: "
+                "give one Mach number (run_buzz(mach=...))"
+            )
+        params["mach"] = mach
+    if "allow_extrapolation" in names:
+        params.setdefault("allow_extrapolation", allow_extrapolation)
+    return params

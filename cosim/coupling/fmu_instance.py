@@ -72,10 +72,6 @@ class FmuInstance:
         if self.model_description.coSimulation is None:
             raise FmuCallError(name, "load", None, f"{self.path} is not a co-simulation FMU")
         self.variables = {v.name: v for v in self.model_description.modelVariables}
-        # pythonfmu's library stays loaded after fmi2FreeInstance: unloading it while the
-        # interpreter lives corrupts the heap at exit (seen with fmpy 0.3.32, pythonfmu 0.7)
-        tool = self.model_description.generationTool or ""
-        self._python_fmu = tool.startswith("PythonFMU")
         self._unzip_dir = extract(str(self.path))
         try:
             self._fmu = FMU2Slave(
@@ -149,16 +145,23 @@ class FmuInstance:
         """Names of the variables of one causality ("input", "output", "parameter")."""
         return [n for n, v in self.variables.items() if v.causality == causality]
 
-    def set_parameters(self, values: Mapping[str, float | str]) -> None:
-        """Set parameter start values (call before `initialize`)."""
+    def set_parameters(self, values: Mapping[str, float | int | bool | str]) -> None:
+        """Set parameter start values (call before `initialize`), by the variable's type."""
         for name, value in values.items():
             var = self.variables.get(name)
             if var is None or var.causality not in ("parameter", "input"):
                 allowed = ", ".join(self.names("parameter") + self.names("input"))
                 raise KeyError(f"FMU {self.name!r} has no parameter {name!r}: it has {allowed}")
+            vr = [var.valueReference]
             if var.type == "String":
-                vr, text = [var.valueReference], [str(value)]
+                text = [str(value)]
                 self._call("fmi2SetString", lambda vr=vr, text=text: self._fmu.setString(vr, text))
+            elif var.type == "Boolean":
+                flag = [bool(value)]
+                self._call("fmi2SetBoolean", lambda vr=vr, f=flag: self._fmu.setBoolean(vr, f))
+            elif var.type == "Integer":
+                number = [int(value)]
+                self._call("fmi2SetInteger", lambda vr=vr, n=number: self._fmu.setInteger(vr, n))
             else:
                 self.set_real([var.valueReference], [float(value)])
 
@@ -263,8 +266,11 @@ class FmuInstance:
             except Exception as exc:  # an FMU that already failed may refuse to terminate
                 self.messages.append((3, f"fmi2Terminate: {exc}"))
             self._fmu.fmi2FreeInstance(self._component)
-            if not self._python_fmu:
-                self._fmu.freeLibrary()
+            # a pythonfmu 0.7 library stays mapped after dlclose (its STB_GNU_UNIQUE symbols
+            # pin it); its heap corruption at process exit is the order of its own destructors
+            # there, not an unload, and the FMU prevents it itself in any host
+            # (fmu_sources.slave_base.guard_library_exit)
+            self._fmu.freeLibrary()
         if getattr(self, "_unzip_dir", None):
             shutil.rmtree(self._unzip_dir, ignore_errors=True)
             self._unzip_dir = None

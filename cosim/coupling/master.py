@@ -92,6 +92,11 @@ class MasterOptions:
         Convergence of the iteration: max |change| of every coupled value <= tolerance.
     record
         Variables "fmu.variable" to record; empty records every output of every FMU.
+    bounds, out_of_bounds
+        ("fmu.variable", limit) pairs: the operating range |value| <= limit of a model in the
+        loop (a ROM's training range of delta). Beyond it the run stops ("stop": status
+        "failed", the steps up to there kept) or goes on with the result marked invalid from
+        there ("mark"); either way `CosimResult.valid_points` says how far it is valid.
     """
 
     t_start: float = 0.0
@@ -102,8 +107,17 @@ class MasterOptions:
     tolerance: float = 1e-10
     max_iterations: int = 20
     record: tuple[str, ...] = ()
+    bounds: tuple[tuple[str, float], ...] = ()
+    out_of_bounds: str = "stop"
 
     def __post_init__(self) -> None:
+        if self.out_of_bounds not in ("stop", "mark"):
+            raise ConfigError(
+                f"out_of_bounds={self.out_of_bounds!r} is not known: choose stop or mark"
+            )
+        for name, limit in self.bounds:
+            if not limit > 0.0:
+                raise ConfigError(f"bound {limit!r} of {name!r} is not allowed: need > 0")
         if self.scheme not in SCHEMES:
             raise ConfigError(f"scheme={self.scheme!r} is not known: choose one of {SCHEMES}")
         if not (math.isfinite(self.step) and self.step > 0.0):
@@ -131,7 +145,8 @@ class CosimResult:
 
     `status` is "completed", "interrupted" (Ctrl-C) or "failed" (an FMU error, in
     `message`). `iterations[n]` counts the passes of step n (1 without iteration).
-    `warnings` are the FMUs' fmi2Warning log messages ("fmu: text").
+    `warnings` are the FMUs' fmi2Warning log messages ("fmu: text"). `valid_points` is the
+    number of leading points within `MasterOptions.bounds` (None: all of them).
     """
 
     time: np.ndarray
@@ -143,6 +158,7 @@ class CosimResult:
     wall_time: float
     units: dict[str, str] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    valid_points: int | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.values[name]
@@ -329,6 +345,27 @@ def cosimulate(
     record = np.full((n_total + 1, len(loop.record_names)), np.nan)
     iterations = np.zeros(n_total, dtype=np.int64)
     done, status, message = 0, "completed", ""
+    valid_points: int | None = None
+    bounded = []
+    for name, limit in options.bounds:
+        if name not in loop.record_names:
+            raise ConfigError(f"bound on {name!r}: it is not recorded ({loop.record_names})")
+        bounded.append((loop.record_names.index(name), name, float(limit)))
+
+    def check_bounds(n: int) -> None:
+        """Mark or stop at the first point n beyond a bound."""
+        nonlocal valid_points, message
+        for j, name, limit in bounded:
+            value = record[n, j]
+            if valid_points is None and not abs(value) <= limit:
+                valid_points = n
+                note = (
+                    f"{name} = {value:.6g} left its operating range |{name}| <= {limit:.6g} "
+                    f"at t={options.time(n):.6g} s"
+                )
+                if options.out_of_bounds == "stop":
+                    raise _OutOfRange(note + ": stopped (the steps up to there are kept)")
+                message = note + ": the result is invalid from there on"
 
     def save_checkpoint() -> None:
         if checkpoint is not None:
@@ -347,6 +384,7 @@ def cosimulate(
         with _deferred_ctrl_c() as stop_requested:
             loop.initialize()
             record[0] = loop.record()
+            check_bounds(0)
             if resume and checkpoint is not None and Path(checkpoint).is_file():
                 done = _restore_checkpoint(loop, checkpoint, settings, record, iterations)
             for n in range(done, n_total):
@@ -356,6 +394,7 @@ def cosimulate(
                 check_finite(t_next)
                 record[n + 1] = loop.record()
                 done, in_step = n + 1, False
+                check_bounds(done)
                 if checkpoint_every and done % checkpoint_every == 0 and done < n_total:
                     save_checkpoint()
                 if on_step is not None:
@@ -370,7 +409,7 @@ def cosimulate(
                 message += f"; resume from checkpoint {checkpoint}"
             except (FmuCallError, OSError) as exc:
                 message += f"; no checkpoint written: {exc}"
-    except (FmuCallError, ConfigError, KeyError, DivergenceError) as exc:
+    except (FmuCallError, ConfigError, KeyError, DivergenceError, _OutOfRange) as exc:
         status, message = "failed", str(exc)
     except Exception as exc:  # keep the steps done whatever failed (HDF5, a callback, ...)
         status, message = "failed", f"{type(exc).__name__}: {exc}"
@@ -392,7 +431,12 @@ def cosimulate(
             for status, text in inst.messages
             if status == 1
         ],
+        valid_points=valid_points,
     )
+
+
+class _OutOfRange(Exception):
+    """A recorded value left its bound (MasterOptions.bounds, out_of_bounds="stop")."""
 
 
 @contextmanager

@@ -5,15 +5,21 @@ HDF5 layout (`write_hdf5`):
     /time                       (n,) s, the communication points t_0 .. t_{n-1}
     /values/<fmu.variable>      (n,) in the FMU's SI unit (attribute `unit`)
     /iterations                 (n-1,) passes per step (1 without strong coupling)
-    /analysis (attributes)      buzz analysis, when given
-    root attributes             status, message, wall_time_s, warnings (JSON list) +
+    /valid                      (n,) 1 where the point is within the loop's operating range
+                                (a ROM's training range), 0 from where it left it
+    /analysis (attributes)      buzz analysis, when given (of the valid points only)
+    root attributes             status, message, wall_time_s, warnings (JSON list),
+                                valid_until_s (last valid time; NaN: none valid) +
                                 provenance (settings JSON, code version, date, command)
+
+The CSV has the same columns plus ``valid`` (1/0).
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -52,6 +58,9 @@ def write_hdf5(
             ds = group.create_dataset(name, data=values)
             ds.attrs["unit"] = result.units.get(name, "")
         f.create_dataset("iterations", data=result.iterations)
+        valid = valid_mask(result)
+        f.create_dataset("valid", data=valid.astype(np.int8))
+        f.attrs["valid_until_s"] = float(result.time[valid][-1]) if valid.any() else math.nan
         if analysis is not None:
             g = f.create_group("analysis")
             for key, value in analysis.as_dict().items():
@@ -74,16 +83,32 @@ def read_hdf5(path: str | Path) -> CosimResult:
             wall_time=float(f.attrs["wall_time_s"]),
             units={name: str(ds.attrs.get("unit", "")) for name, ds in f["values"].items()},
             warnings=json.loads(f.attrs.get("warnings", "[]")),
+            valid_points=_valid_points(f["valid"][()]) if "valid" in f else None,
         )
+
+
+def valid_mask(result: CosimResult) -> np.ndarray:
+    """True for the points within the loop's operating range (`CosimResult.valid_points`)."""
+    mask = np.ones(len(result.time), dtype=bool)
+    if result.valid_points is not None:
+        mask[result.valid_points :] = False
+    return mask
+
+
+def _valid_points(valid: np.ndarray) -> int | None:
+    invalid = np.flatnonzero(valid == 0)
+    return int(invalid[0]) if invalid.size else None
 
 
 def write_csv(result: CosimResult, path: str | Path) -> Path:
     """time and every recorded variable as columns, full precision, one header line."""
     path = Path(path)
     names = list(result.values)
-    table = np.column_stack([result.time] + [result.values[n] for n in names])
+    table = np.column_stack(
+        [result.time] + [result.values[n] for n in names] + [valid_mask(result).astype(float)]
+    )
     with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(["time", *names])
+        writer.writerow(["time", *names, "valid"])
         writer.writerows(table.tolist())
     return path

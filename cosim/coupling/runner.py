@@ -26,15 +26,18 @@ def analyze_result(
     mach: float = 0.82,
     transient: float = 0.5,
 ) -> BuzzAnalysis | None:
-    """Buzz analysis of two recorded variables (None if the run is too short)."""
-    if len(result.time) < MIN_ANALYSIS_POINTS:
+    """Buzz analysis of two recorded variables over the valid points of the run (None if
+    fewer than `MIN_ANALYSIS_POINTS` are valid). A run cut short by leaving its operating range
+    is analysed whole (transient 0): its second half alone would hide how it got there."""
+    n = len(result.time) if result.valid_points is None else result.valid_points
+    if n < MIN_ANALYSIS_POINTS:
         return None
     return analyze_buzz(
-        result.time,
-        result[delta],
-        result[c_mh],
+        result.time[:n],
+        result[delta][:n],
+        result[c_mh][:n],
         u_inf=FreeStream(mach=mach).u_inf,
-        transient=transient,
+        transient=transient if n == len(result.time) else 0.0,
     )
 
 
@@ -48,8 +51,10 @@ def save_outputs(
     delta: str = "hinge.delta",
     c_mh: str = "aero.C_MH",
     settings: Mapping[str, Any] | None = None,
+    title: str = "",
 ) -> list[Path]:
-    """Write the requested outputs; returns the paths written."""
+    """Write the requested outputs (the plot, titled with the case, shows the valid points);
+    returns the paths written."""
     from cosim.coupling import results
 
     written = []
@@ -58,13 +63,17 @@ def save_outputs(
     if csv:
         written.append(results.write_csv(result, csv))
     plottable = delta in result.values and c_mh in result.values
-    if plot and plottable and len(result.time) >= MIN_ANALYSIS_POINTS:
+    n = len(result.time) if result.valid_points is None else result.valid_points
+    if plot and plottable and n >= MIN_ANALYSIS_POINTS:
         from cosim.coupling.plots import plot_buzz
 
-        title = f"{result.status}: {len(result.time) - 1} steps"
+        title = f"{title + ': ' if title else ''}{result.status}, {len(result.time) - 1} steps"
+        if n < len(result.time):
+            title += f" (shown up to t = {result.time[n - 1]:.4g} s: invalid beyond)"
         written.append(
             plot_buzz(
-                result.time, result[delta], result[c_mh], plot, analysis=analysis, title=title
+                result.time[:n], result[delta][:n], result[c_mh][:n], plot, analysis=analysis,
+                title=title,
             )
         )
     return written

@@ -9,10 +9,11 @@
    time), released at rest from delta_start = 4 deg (the paper's M 0.82 case, Sec. 4.1).
 3. `cosim.coupling.analysis.analyze_buzz` gives the buzz frequency, k = 2 pi f c / U_inf and the
    limit-cycle amplitude on the second half of the run; they are compared with Table 1.
-   A ROM is valid only within the deflections it was trained on: if the oscillation grows out
-   of that range (the model file's ``training_delta_max`` attribute, rad), the analysis and
-   the plot cover the run up to there (the whole run, beyond it, stays in the HDF5 and CSV),
-   and ``left_range_at`` says when.
+   A ROM is valid only within the deflections it was trained on: the demo runs with
+   extrapolation allowed, so if the oscillation grows out of that range (the model's
+   training record, `rom.validity`) the result is marked invalid from there
+   (`CosimResult.valid_points`: the HDF5 dataset and CSV column ``valid``), the analysis and
+   the plot cover the valid part, and ``left_range_at`` says when it ended.
 """
 
 from __future__ import annotations
@@ -22,9 +23,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from cosim.coupling.analysis import BuzzAnalysis, analyze_buzz
+from cosim.coupling.analysis import BuzzAnalysis
 from cosim.study.paper_reference import BUZZ_DELTA_START_DEG, INERTIA, TABLE1_K_BUZZ
 
 DEMO_MACH = 0.82
@@ -43,15 +42,6 @@ class DemoResult:
     status: str
     delta_range: float | None = None
     left_range_at: float | None = None
-
-
-def training_range(model: str | Path) -> float | None:
-    """Largest |delta| (rad) of the model's training data, if its file records it."""
-    import h5py
-
-    with h5py.File(model, "r") as f:
-        value = f.attrs.get("training_delta_max")
-    return None if value is None else float(value)
 
 
 def run_demo(
@@ -79,10 +69,10 @@ def run_demo(
         Progress callback on_step(n_done, n_total).
     """
     from cosim.coupling.buzz import run_buzz
-    from cosim.coupling.plots import plot_buzz
-    from cosim.coupling.runner import save_outputs
+    from cosim.coupling.runner import analyze_result, save_outputs
     from cosim.export.fmu_build import build_fmu
     from rom.data import default_model_path
+    from rom.validity import TrainingRecord
     from solver.freestream import FreeStream
 
     out = Path(output_dir)
@@ -104,21 +94,18 @@ def run_demo(
         inertia=INERTIA,
         hinge_fmu=hinge_fmu,
         on_step=on_step,
+        allow_extrapolation=True,
     )
     ran = time.perf_counter()
-    t, delta, cmh = result.time, result["hinge.delta"], result["aero.C_MH"]
-    limit = training_range(model_path)
-    outside = np.flatnonzero(np.abs(delta) > limit) if limit is not None else np.array([], int)
-    n = int(outside[0]) if outside.size else len(t)
-    analysis = None
-    if n >= 16:  # on the second half of a full run; on all of a run cut at the range
-        transient = 0.5 if n == len(t) else 0.0
-        analysis = analyze_buzz(t[:n], delta[:n], cmh[:n], u_inf=fs.u_inf, transient=transient)
+    limit = TrainingRecord.read(model_path).delta_max
+    analysis = analyze_result(result, delta="hinge.delta", c_mh="aero.C_MH", mach=DEMO_MACH)
     files = [rom_fmu, hinge_fmu]
     files += save_outputs(
         result,
         hdf5=out / "demo.h5",
         csv=out / "demo.csv",
+        plot=out / "demo.png",
+        title=f"ROM buzz (shipped model), M {DEMO_MACH}, I_H {INERTIA} kg m^2/m",
         analysis=analysis,
         settings={
             "demo": {
@@ -132,14 +119,7 @@ def run_demo(
             }
         },
     )
-    if n >= 16:
-        title = f"ROM buzz, M {DEMO_MACH}" + (
-            f" (up to t = {t[n - 1]:.3f} s: |delta| leaves the training range)" if outside.size
-            else ""
-        )  # fmt: skip
-        files.append(
-            plot_buzz(t[:n], delta[:n], cmh[:n], out / "demo.png", analysis=analysis, title=title)
-        )
+    n = result.valid_points
     return DemoResult(
         analysis=analysis,
         paper_k=TABLE1_K_BUZZ[DEMO_MACH],
@@ -149,5 +129,5 @@ def run_demo(
         run_time=ran - built,
         status=result.status,
         delta_range=limit,
-        left_range_at=float(t[n]) if outside.size else None,
+        left_range_at=float(result.time[n]) if n is not None else None,
     )
