@@ -203,3 +203,12 @@ def test_a_stage_locked_by_a_live_process_is_left_alone_and_a_stale_lock_is_take
     reports = {r.name: r.status for r in _pipeline(tmp_path / "run", log).run()}
     assert reports == {"a": "done", "b": "cached", "total": "done"}
     assert not lock.exists()
+
+
+def test_solver_fingerprint_reads_the_solver_sources():
+    """The fingerprint that keys the CFD stages hashes the solver's files (a path that misses
+    them would hash nothing and keep stale caches after a solver change)."""
+    from cosim.study.reproduce_stages import SOLVER_DIR
+
+    assert (SOLVER_DIR / "stepper.py").is_file()
+    assert len(list(SOLVER_DIR.glob("*.py"))) > 10

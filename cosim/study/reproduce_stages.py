@@ -29,7 +29,7 @@ from cosim.study.reproduce import StageContext
 from cosim.study.reproduce_cfd import forced_run, free_run, write_history
 from solver.errors import ConfigError
 
-SOLVER_DIR = Path(__file__).resolve().parent.parent / "solver"
+SOLVER_DIR = Path(__file__).resolve().parents[2] / "solver"
 
 
 def solver_fingerprint() -> str:
