@@ -138,6 +138,39 @@ def _members_in(checkpoint: Path) -> int:
 
 
 @app.command()
+def orders(
+    data: Annotated[Path, typer.Argument(help="CFD result file with history/{t,delta,CMH}.")],
+    max_order: Annotated[int, typer.Option(help="Largest delay tried for either order.")] = 10,
+    rel_tol: Annotated[
+        float, typer.Option(help="Stop when the Lipschitz index falls by less than this.")
+    ] = 0.01,
+) -> None:
+    """Delay orders m, n of eq. 3 by the Lipschitz index (He & Asada 1993) of the data.
+
+    `rom train` defaults to the paper's m = n = 150 (Sec. 4.2: long memory, 301 regressors);
+    the index of our CFD data flattens much earlier (the shipped model: m = 1, n = 7), and a
+    model with these orders trains in seconds: pass them as --input-delays/--output-delays."""
+    from rich.console import Console
+
+    from rom.errors import RomFileError, RomInputError
+    from rom.orders import lipschitz_orders
+    from rom.workflows import read_history
+
+    console = Console()
+    try:
+        history = read_history(data)
+        m, n = lipschitz_orders(history.delta, history.cmh, max_order, rel_tol)
+    except (RomInputError, RomFileError) as err:
+        _fail(console, err)
+    console.print(
+        f"Lipschitz orders of {data}: m = {m} (input), n = {n} (output), searched up to "
+        f"{max_order} with {rel_tol:g} relative tolerance\n"
+        f"train with: buzzsim rom train {data} -o MODEL.h5 --input-delays {m} "
+        f"--output-delays {n}"
+    )
+
+
+@app.command()
 def info(
     model: Annotated[Path, typer.Argument(help="Model file written by `buzzsim rom train`.")],
 ) -> None:

@@ -53,3 +53,59 @@ def aprbs(
     holds = rng.integers(int(min_hold), int(max_hold) + 1, size=n_seg)
     levels = rng.uniform(low, high, size=n_seg)
     return np.repeat(levels, holds)[:n].copy()
+
+
+def training_signal(
+    n_steps: int,
+    *,
+    delta_max_deg: float = 12.0,
+    min_hold: int = 15,
+    max_hold: int = 120,
+    max_rate_deg: float = 2.0,
+    start_hold: int = 61,
+    seed: int = 2020,
+    center_deg: float = 0.0,
+) -> np.ndarray:
+    """The training deflection (rad) at t_k = k dt, k = 0..n_steps: a rate-limited APRBS.
+
+    Levels uniform in [center - delta_max, center + delta_max] deg and hold times uniform in
+    min_hold..max_hold steps (`aprbs`), after ``start_hold`` steps at the centre (the steady
+    start); then each step moves at most ``max_rate_deg`` towards the level (a rate limiter).
+    `holds_for_buzz` gives the hold times of a buzz period (the paper's case: 15..120, 61).
+    """
+    if int(n_steps) != n_steps or not n_steps > start_hold >= 0:
+        raise RomInputError(
+            f"n_steps={n_steps!r} is not allowed: need an integer > start_hold={start_hold!r}"
+        )
+    if not (np.isfinite(max_rate_deg) and max_rate_deg > 0):
+        raise RomInputError(f"max_rate_deg={max_rate_deg!r} is not allowed: need > 0")
+    levels = np.concatenate(
+        [
+            np.full(start_hold, float(center_deg)),
+            aprbs(n_steps + 1 - start_hold, center_deg - delta_max_deg,
+                  center_deg + delta_max_deg, min_hold, max_hold, seed=seed),
+        ]
+    )  # fmt: skip
+    out = np.empty(n_steps + 1)
+    out[0] = levels[0]
+    for k in range(1, n_steps + 1):
+        out[k] = out[k - 1] + np.clip(levels[k] - out[k - 1], -max_rate_deg, max_rate_deg)
+    return np.radians(out)
+
+
+def holds_for_buzz(
+    k_red: float, dt: float = 5e-4, u_inf: float = 270.0, c_ref: float = 1.0
+) -> tuple[int, int, int]:
+    """(min_hold, max_hold, start_hold) in steps for an expected buzz at reduced frequency
+    k = 2 pi f c / U: T_B/4, 2 T_B and T_B with T_B = 2 pi c / (k U dt) steps.
+
+    T_B/4 puts energy up to about twice the buzz frequency, 2 T_B lets the hinge moment settle
+    to its static value, and the mean hold ~1.1 T_B switches at about the buzz rate (the
+    reasoning of `cosim.study.reproduce_stages`; at the paper's k = 0.76: 15, 122, 61).
+    """
+    if not (np.isfinite(k_red) and k_red > 0 and dt > 0 and u_inf > 0 and c_ref > 0):
+        raise RomInputError(
+            f"k_red={k_red!r}, dt={dt!r}, u_inf={u_inf!r}, c_ref={c_ref!r}: all must be > 0"
+        )
+    period = 2.0 * np.pi * c_ref / (k_red * u_inf * dt)
+    return max(1, round(period / 4)), max(2, round(2 * period)), max(1, round(period))

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from cosim.study.reproduce_cfd import forced_run, free_run
-from cosim.study.reproduce_stages import harmonic_signal, training_signal
+from cosim.study.reproduce_stages import harmonic_signal
+from rom.signals import training_signal
 from solver.errors import ConfigError
 
 TINY = {"grid": "coarse", "steady_max_iter": 50, "subiter_max": 5}

@@ -16,6 +16,7 @@ import typer
 GROUPS: dict[str, tuple[str, str]] = {
     "cfd": ("solver.cli", "CFD solver runs: steady, forced and free aileron motion."),
     "rom": ("rom.cli", "Train and evaluate the NFM-MLP reduced-order model."),
+    "signal": ("rom.signal_cli", "Training signals designed for a case (APRBS, spring)."),
     "fmu": ("cosim.cli.fmu_cli", "Build and validate the FMI 2.0 co-simulation FMUs."),
     "cosim": ("cosim.cli.cosim_cli", "Co-simulate the buzz loop with CFD or ROM aerodynamics."),
     "demo": ("cosim.cli.demo_cli", "One-minute buzz demo with the shipped ROM."),

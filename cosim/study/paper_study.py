@@ -43,8 +43,8 @@ from cosim.study.reproduce_stages import (
     rom_harmonic_stage,
     rom_stage,
     rom_training_fit_stage,
-    training_signal,
 )
+from rom.signals import training_signal
 
 
 @dataclass(frozen=True)

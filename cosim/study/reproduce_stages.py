@@ -1,8 +1,8 @@
 """The stages of the paper's workflow (Zahn & Breitsamter 2020, Sec. 4), as functions
 ``stage(ctx, **params)`` for `cosim.study.reproduce.Pipeline` (each writes into ``ctx.output``).
 
-Training signal (Sec. 4.1, `training_signal`): an APRBS of the deflection within +-12 deg at
-M 0.82, alpha -1 deg. Its time scales come from the buzz period: at k = 0.76 (Table 1)
+Training signal (Sec. 4.1, `rom.signals.training_signal`): an APRBS of the deflection within +-12
+deg at M 0.82, alpha -1 deg. Its time scales come from the buzz period: at k = 0.76 (Table 1)
 f_B = k U_inf / (2 pi c) = 32.7 Hz, T_B = 30.6 ms = 61 steps of dt = 5e-4 s.
 
 * hold times 15..120 steps (T_B/4 .. 2 T_B): the shortest holds put energy up to about twice
@@ -39,42 +39,6 @@ def solver_fingerprint() -> str:
         digest.update(path.name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
-
-
-def training_signal(
-    n_steps: int,
-    *,
-    delta_max_deg: float = 12.0,
-    min_hold: int = 15,
-    max_hold: int = 120,
-    max_rate_deg: float = 2.0,
-    start_hold: int = 61,
-    seed: int = 2020,
-) -> np.ndarray:
-    """The APRBS deflection (rad) at t_k = k dt, k = 0..n_steps (module docstring).
-
-    Levels uniform in [-delta_max, +delta_max] and hold times uniform in min_hold..max_hold
-    steps (`rom.aprbs`), after ``start_hold`` steps at 0; then each step moves at most
-    ``max_rate_deg`` towards the level (a rate limiter).
-    """
-    from rom import aprbs
-
-    if int(n_steps) != n_steps or not n_steps > start_hold >= 0:
-        raise ConfigError(
-            f"n_steps={n_steps!r} is not allowed: need an integer > start_hold={start_hold!r}"
-        )
-    levels = np.concatenate(
-        [
-            np.zeros(start_hold),
-            aprbs(n_steps + 1 - start_hold, -delta_max_deg, delta_max_deg, min_hold, max_hold,
-                  seed=seed),
-        ]
-    )  # fmt: skip
-    out = np.empty(n_steps + 1)
-    out[0] = levels[0]
-    for k in range(1, n_steps + 1):
-        out[k] = out[k - 1] + np.clip(levels[k] - out[k - 1], -max_rate_deg, max_rate_deg)
-    return np.radians(out)
 
 
 def harmonic_signal(

@@ -1,0 +1,127 @@
+"""`buzzsim signal`: training signals designed for a case, and the spring they are designed from.
+
+    buzzsim signal spring --mach 0.81 --inertia 0.8            # two steady CFD runs, ~1 min
+    buzzsim signal aprbs --buzz-k 0.45 --steps 6000 -o aprbs.csv
+    buzzsim cfd forced --signal aprbs.csv --t-end 3.0 --mach 0.81 -o train.h5
+
+`aprbs` writes ``t,delta_deg`` (s, deg) at t_k = k dt: `rom.signals.training_signal`, a
+rate-limited APRBS whose hold times follow the expected buzz period (`holds_for_buzz`:
+T_B/4 .. 2 T_B after a first hold of T_B). `spring` estimates that period from the steady
+hinge-moment spring: two steady runs at delta_c -+ d give dC_MH/d delta, and the quasi-steady
+free aileron (eq. 4 with the moment of the spring) oscillates at
+
+    omega^2 = (k - q_inf c^2 dC_MH/d delta) / I_H,   k_red = omega c / U_inf.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+app = typer.Typer(
+    help="Training signals designed for a case (APRBS with buzz-period holds).",
+    no_args_is_help=True,
+    add_completion=False,
+)
+
+
+def _fail(err: Exception) -> None:
+    typer.echo(f"Error: {err}", err=True)
+    raise typer.Exit(code=2) from None
+
+
+@app.command()
+def aprbs(
+    output: Annotated[Path, typer.Option("-o", "--output", help="CSV to write (t, delta_deg).")],
+    steps: Annotated[int, typer.Option(help="Time steps after t = 0.")] = 6000,
+    dt: Annotated[float, typer.Option(help="Time step, s.")] = 5e-4,
+    buzz_k: Annotated[
+        float, typer.Option(help="Expected buzz reduced frequency k = 2 pi f c/U (sets holds).")
+    ] = 0.76,
+    delta_max: Annotated[float, typer.Option(help="Half range of the levels, deg.")] = 12.0,
+    center: Annotated[float, typer.Option(help="Centre of the levels, deg.")] = 0.0,
+    max_rate: Annotated[float, typer.Option(help="Ramp limit, deg per step.")] = 2.0,
+    u_inf: Annotated[float, typer.Option(help="Free-stream speed, m/s.")] = 270.0,
+    seed: Annotated[int, typer.Option(help="Seed of levels and holds.")] = 2020,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing output.")] = False,
+) -> None:
+    """A rate-limited APRBS with holds of T_B/4 .. 2 T_B of the expected buzz period.
+
+    The defaults are the paper's case (k 0.76: holds 15..122 steps, +-12 deg); give your
+    case's k (`buzzsim signal spring`) so the holds follow its period."""
+    import numpy as np
+
+    from rom.errors import RomInputError
+    from rom.signals import holds_for_buzz, training_signal
+    from solver.errors import ConfigError
+    from solver.files import atomic_path, check_outputs
+
+    try:
+        check_outputs([output], overwrite=overwrite)
+        min_hold, max_hold, start_hold = holds_for_buzz(buzz_k, dt, u_inf)
+        delta = training_signal(
+            steps, delta_max_deg=delta_max, min_hold=min_hold, max_hold=max_hold,
+            max_rate_deg=max_rate, start_hold=start_hold, seed=seed, center_deg=center,
+        )  # fmt: skip
+    except (RomInputError, ConfigError) as err:
+        _fail(err)
+    t = np.arange(delta.size) * dt
+    with atomic_path(output) as tmp:
+        np.savetxt(tmp, np.column_stack([t, np.degrees(delta)]), delimiter=",",
+                   header="t,delta_deg", comments="", fmt="%.10g")  # fmt: skip
+    typer.echo(
+        f"wrote {output}: {delta.size} samples, t_end = {t[-1]:g} s; levels {center - delta_max:g}"
+        f"..{center + delta_max:g} deg, holds {min_hold}..{max_hold} steps after {start_hold} "
+        f"(buzz period {2 * math.pi / (buzz_k * u_inf * dt):.0f} steps at k = {buzz_k:g})"
+    )
+
+
+@app.command()
+def spring(
+    mach: Annotated[float, typer.Option(help="Free-stream Mach number.")] = 0.82,
+    alpha: Annotated[float, typer.Option(help="Angle of attack, deg.")] = -1.0,
+    inertia: Annotated[float, typer.Option(help="I_H, kg m^2 per m of span.")] = 0.554,
+    stiffness: Annotated[float, typer.Option(help="Hinge spring k, N m/rad per m.")] = 0.0,
+    center: Annotated[float, typer.Option(help="Deflection the spring is taken at, deg.")] = 0.0,
+    step: Annotated[float, typer.Option(help="Half difference d of the two runs, deg.")] = 1.0,
+    grid: Annotated[str, typer.Option(help="Grid level.")] = "coarse",
+    model: Annotated[str, typer.Option(help="euler or rans-sa.")] = "euler",
+    steady_iter: Annotated[int, typer.Option(help="Iterations per steady run.")] = 3000,
+) -> None:
+    """Quasi-steady buzz frequency from the steady spring dC_MH/d delta (two steady runs)."""
+    from solver.errors import ConfigError
+    from solver.stepper import CfdConfig, CfdStepper
+
+    cmh = []
+    try:
+        for delta in (center - step, center + step):
+            cfg = CfdConfig(
+                mach=mach, alpha_deg=alpha, grid=grid, model=model,
+                delta_start=math.radians(delta), steady_max_iter=steady_iter,
+            )  # fmt: skip
+            st = CfdStepper(cfg)
+            drop = st.steady_result.history[0] / st.steady_result.history[-1]
+            cmh.append(st.loads.CMH)
+            typer.echo(
+                f"steady at delta = {delta:+g} deg: C_MH = {st.loads.CMH:+.6f} "
+                f"(residual down {math.log10(drop):.1f} orders)"
+            )
+    except ConfigError as err:
+        _fail(err)
+    fs = cfg.freestream()
+    slope = (cmh[1] - cmh[0]) / math.radians(2 * step)
+    omega2 = (stiffness - fs.q_inf * fs.c_ref**2 * slope) / inertia
+    typer.echo(f"spring dC_MH/d delta = {slope:+.4f} per rad at {center:g} deg")
+    if not omega2 > 0:
+        typer.echo("no quasi-steady oscillation: the spring is not restoring (omega^2 <= 0)")
+        raise typer.Exit(code=1)
+    omega = math.sqrt(omega2)
+    k_red = omega * fs.c_ref / fs.u_inf
+    typer.echo(
+        f"quasi-steady buzz: f = {omega / (2 * math.pi):.2f} Hz, k = {k_red:.3f} "
+        f"(I_H {inertia:g}, q_inf {fs.q_inf:.0f} Pa)\n"
+        f"next: buzzsim signal aprbs --buzz-k {k_red:.3f} --center {center:g} -o aprbs.csv"
+    )

@@ -1,0 +1,75 @@
+"""`buzzsim signal aprbs|spring` and `buzzsim rom orders` (issue 20: training data designed
+for the case): the hold times follow the buzz period, the spring gives the quasi-steady
+frequency of eq. 4, the orders are those of a system with known memory."""
+
+from __future__ import annotations
+
+import math
+
+import h5py
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import rom
+from cosim.cli.main import app
+from rom.signals import holds_for_buzz
+
+runner = CliRunner(env={"COLUMNS": "400"})
+
+
+def test_holds_follow_the_buzz_period() -> None:
+    # the paper's k = 0.76 at dt 5e-4 s, U 270 m/s: T_B = 2 pi / (0.76 * 270 * 5e-4) = 61.2
+    assert holds_for_buzz(0.76) == (15, 122, 61)
+    period = 2 * math.pi / (0.42 * 270 * 5e-4)  # the tutorial case's k ~ 0.42: 111 steps
+    assert holds_for_buzz(0.42) == (round(period / 4), round(2 * period), round(period))
+    with pytest.raises(rom.RomInputError, match="k_red"):
+        holds_for_buzz(0.0)
+
+
+def test_aprbs_csv_has_the_designed_levels_holds_and_rate(tmp_path) -> None:
+    out = tmp_path / "aprbs.csv"
+    res = runner.invoke(app, ["signal", "aprbs", "-o", str(out), "--steps", "3000", "--buzz-k",
+                              "0.45", "--center", "1.3", "--delta-max", "3", "--max-rate", "0.5"])
+    assert res.exit_code == 0, res.output
+    t, d = np.loadtxt(out, delimiter=",", skiprows=1).T
+    np.testing.assert_allclose(np.diff(t), 5e-4)
+    _, _, start = holds_for_buzz(0.45)
+    assert np.all(d[:start] == 1.3)  # first hold at the centre (the steady start)
+    assert d.min() >= 1.3 - 3 - 1e-9 and d.max() <= 1.3 + 3 + 1e-9
+    assert np.max(np.abs(np.diff(d))) <= 0.5 + 1e-9
+    assert runner.invoke(app, ["signal", "aprbs", "-o", str(out)]).exit_code == 2  # exists
+
+
+def test_spring_gives_the_quasi_steady_frequency_of_eq_4(monkeypatch) -> None:
+    """With C_MH = -a delta the free aileron oscillates at omega^2 = q c^2 a / I_H."""
+    import solver.stepper as stepper
+
+    a = 0.5
+
+    class LinearSpring:
+        def __init__(self, cfg) -> None:
+            self.loads = type("Loads", (), {"CMH": -a * cfg.delta_start})()
+            self.steady_result = type("Steady", (), {"history": [1.0, 1e-6]})()
+
+    monkeypatch.setattr(stepper, "CfdStepper", LinearSpring)
+    res = runner.invoke(app, ["signal", "spring", "--mach", "0.82", "--inertia", "0.554"])
+    assert res.exit_code == 0, res.output
+    fs = stepper.CfdConfig(mach=0.82).freestream()
+    k_expected = math.sqrt(fs.q_inf * a / 0.554) / fs.u_inf
+    assert f"k = {k_expected:.3f}" in res.output
+    assert "dC_MH/d delta = -0.5000" in res.output
+
+
+def test_rom_orders_finds_the_memory_of_a_known_system(tmp_path) -> None:
+    u = rom.aprbs(4000, -1.0, 1.0, 1, 6, seed=1)
+    y = np.zeros_like(u)  # nonlinear NARX with m = 1, n = 2 (as tests/test_rom_basics.py)
+    for k in range(2, u.size):
+        y[k] = 0.6 * y[k - 1] - 0.3 * y[k - 2] + np.tanh(u[k]) + 0.4 * u[k - 1] ** 2
+    data = tmp_path / "narx.h5"
+    with h5py.File(data, "w") as f:
+        f["history/t"], f["history/delta"], f["history/CMH"] = np.arange(u.size) * 5e-4, u, y
+    res = runner.invoke(app, ["rom", "orders", str(data), "--max-order", "6"])
+    assert res.exit_code == 0, res.output
+    assert "m = 1 (input), n = 2 (output)" in res.output
+    assert "--input-delays 1 --output-delays 2" in res.output
