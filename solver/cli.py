@@ -23,20 +23,24 @@ app = typer.Typer(
 )
 
 AIRFOIL = typer.Option(
-    "naca651213", "--airfoil", help="naca651213, rae2822 or a NACA 4-digit name."
+    "naca651213", "--airfoil", "--cfd-airfoil", help="naca651213, rae2822 or a NACA 4-digit name."
 )
 MACH = typer.Option(0.82, "--mach", help="Free-stream Mach number.")
 ALPHA = typer.Option(-1.0, "--alpha", help="Angle of attack, deg.")
-GRID = typer.Option("coarse", "--grid", help="Grid level: coarse, medium or fine.")
+GRID = typer.Option("coarse", "--grid", "--cfd-grid", help="Grid level: coarse, medium or fine.")
 OUTPUT = typer.Option(Path("result.h5"), "-o", "--output", help="Results HDF5 file.")
-DT = typer.Option(5e-4, "--dt", help="Physical time step, s (5e-4 s is Delta tau = 0.135).")
+DT = typer.Option(
+    5e-4, "--dt", "--cfd-dt", help="Physical time step, s (5e-4 s is Delta tau = 0.135)."
+)
 PARALLEL = typer.Option(False, "--parallel/--serial", help="Use all cores (numba threads).")
 STEADY_ITER = typer.Option(3000, "--steady-iter", help="Iterations of the steady solution.")
-SUBITER = typer.Option(30, "--subiter", help="Maximum dual-time sub-iterations per step.")
+SUBITER = typer.Option(
+    30, "--subiter", "--cfd-subiter", help="Maximum dual-time sub-iterations per step."
+)
 RESUME = typer.Option(None, "--resume", help="Continue from this checkpoint HDF5 file.")
 CHECKPOINT_EVERY = typer.Option(100, "--checkpoint-every", help="Checkpoint every N steps.")
 MODEL = typer.Option(
-    "euler", "--model", help="euler or rans-sa (Navier-Stokes + SA, line-implicit)."
+    "euler", "--model", "--cfd-model", help="euler or rans-sa (Navier-Stokes + SA, line-implicit)."
 )
 DEFLECTION_LIMIT = typer.Option(
     15.0, "--deflection-limit", help="Largest |delta| the run may reach, deg (at most 30)."
@@ -112,7 +116,63 @@ def _progress(title: str) -> Iterator[Callable[[int, int, dict[str, float]], Non
         yield update
 
 
+def _convergence_warnings(st: Any, output: Path) -> None:
+    """Say when the steady start or the dual-time sub-iterations stalled or hit their cap."""
+    import h5py
+    import numpy as np
+
+    cfg = st.config
+    with h5py.File(output, "r") as f:
+        steady = f["steady/residual"][()] if "steady" in f else None
+        sub = f["history/subiterations"][1:]
+        drop = f["history/residual_drop"][1:]
+    if steady is not None and steady.size > 1:
+        orders = math.log10(steady[0] / steady[-1]) if steady[-1] > 0 else math.inf
+        if orders < cfg.steady_drop:
+            typer.echo(
+                f"warning: the steady start stopped at residual {steady[-1]:.3g} after "
+                f"{steady.size - 1} iterations, {orders:.1f} of the {cfg.steady_drop:g} orders "
+                "asked (--steady-iter for more)",
+                err=True,
+            )
+    if sub.size:
+        capped = int(np.count_nonzero(sub >= cfg.subiter_max))
+        if capped:
+            typer.echo(
+                f"warning: {capped} of {sub.size} steps hit the {cfg.subiter_max} sub-iteration "
+                f"cap; residual drop per step median {np.median(drop):.2f}, least "
+                f"{np.min(drop):.2f} orders of the {cfg.subiter_drop:g} asked (--subiter)",
+                err=True,
+            )
+
+
+def _buzz_outputs(st: Any, output: Path, csv: Path, png: Path) -> None:
+    """`cfd free`: the buzz analysis (as `buzzsim cosim` prints it), CSV and PNG of the run."""
+    import numpy as np
+
+    from solver.buzz_analysis import analyze_buzz
+    from solver.buzz_plots import plot_buzz
+    from solver.files import atomic_path
+    from solver.runs import HISTORY_KEYS, read_history
+
+    h = read_history(output)
+    analysis = None
+    if h["t"].size >= 16:
+        analysis = analyze_buzz(h["t"], h["delta"], h["CMH"], u_inf=st.fs.u_inf)
+        typer.echo(analysis.summary())
+        title = (
+            f"CFD {st.config.model} {st.config.grid}, M {st.config.mach:g}, alpha "
+            f"{st.config.alpha_deg:g} deg: free aileron"
+        )
+        plot_buzz(h["t"], h["delta"], h["CMH"], png, analysis=analysis, title=title)
+    with atomic_path(csv) as tmp:
+        np.savetxt(tmp, np.column_stack([h[k] for k in HISTORY_KEYS]), delimiter=",",
+                   header=",".join(HISTORY_KEYS), comments="", fmt="%.17g")  # fmt: skip
+    typer.echo(f"wrote {csv}" + (f", {png}" if analysis is not None else ""))
+
+
 def _final_line(st: Any, output: Path) -> None:
+    _convergence_warnings(st, output)
     loads = st.loads
     typer.echo(f"results: {output}")
     typer.echo(
@@ -225,8 +285,10 @@ def forced(
 def free(
     inertia: float = typer.Option(0.554, "--inertia", help="I_H, kg m^2 per m of span."),
     stiffness: float = typer.Option(0.0, "--stiffness", help="Hinge spring k, N m/rad per m."),
-    delta_start: float = typer.Option(0.0, "--delta-start", help="Initial deflection, deg."),
-    t_end: float = typer.Option(0.1, "--t-end", help="End time, s."),
+    delta_start: float = typer.Option(
+        4.0, "--delta-start", help="Initial deflection, deg (as `buzzsim cosim`)."
+    ),
+    t_end: float = typer.Option(0.5, "--t-end", help="End time, s (as `buzzsim cosim`)."),
     airfoil: str = AIRFOIL,
     mach: float = MACH,
     alpha: float = ALPHA,
@@ -243,9 +305,14 @@ def free(
     deflection_limit: float = DEFLECTION_LIMIT,
     overwrite: bool = OVERWRITE,
 ) -> None:
-    """Free aileron (eq. 4: I_H delta'' + k delta = M_H), strongly coupled, from rest."""
+    """Free aileron (eq. 4: I_H delta'' + k delta = M_H), strongly coupled, from rest; prints
+    the buzz frequency, k and amplitude and writes OUTPUT.csv and OUTPUT.png beside it."""
     with _errors():
+        from solver.files import check_outputs
         from solver.runs import run_free
+
+        csv, png = output.with_suffix(".csv"), output.with_suffix(".png")
+        check_outputs([csv, png], overwrite=overwrite or resume is not None)
 
         cfg = _config(
             airfoil=airfoil, mach=mach, alpha_deg=alpha, grid=grid, dt=dt, parallel=parallel,
@@ -259,4 +326,5 @@ def free(
                 resume=resume, checkpoint_every=checkpoint_every, progress=progress,
                 overwrite=overwrite,
             )  # fmt: skip
+        _buzz_outputs(st, output, csv, png)
         _final_line(st, output)

@@ -44,6 +44,18 @@ def test_free_run(tmp_path) -> None:
     with h5py.File(out) as f:
         delta = f["history"]["delta"][...]
     assert delta[0] == pytest.approx(np.radians(4.0)) and delta[-1] != delta[0]
+    table = np.loadtxt(out.with_suffix(".csv"), delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(table[:, 1], delta)  # the CSV is the history
+    assert "sub-iteration cap" in res.output  # 3 sub-iterations never reach 3 orders
+    assert "steady start stopped" in res.output
+
+
+def test_free_run_prints_the_buzz_analysis_and_plots(tmp_path) -> None:
+    out = tmp_path / "free.h5"
+    res = runner.invoke(app, ["free", "--t-end", "0.02", "-o", str(out), *FAST])
+    assert res.exit_code == 0, res.output
+    assert "no oscillation detected" in res.output or "buzz frequency" in res.output
+    assert out.with_suffix(".png").stat().st_size > 1000
 
 
 @pytest.mark.parametrize(

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim.coupling.analysis import amplitude_spectrum, analyze_buzz, spectral_peak
+from solver.buzz_analysis import amplitude_spectrum, analyze_buzz, spectral_peak
 from solver.errors import ConfigError
 
 

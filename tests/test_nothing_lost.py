@@ -378,7 +378,7 @@ def test_rom_train_interrupted_says_what_was_kept(training_file, tmp_path, monke
 
 
 def test_one_period_is_no_limit_cycle() -> None:
-    from cosim.coupling.analysis import analyze_buzz
+    from solver.buzz_analysis import analyze_buzz
 
     t = np.arange(0, 0.06, 5e-4)
     a = analyze_buzz(t, np.sin(2 * np.pi * 20 * t), np.zeros_like(t), u_inf=270.0, transient=0)

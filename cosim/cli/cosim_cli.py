@@ -127,11 +127,17 @@ def cosim(
         "value", help="C_MH the hinge holds per step: value (1st order) or midpoint (2nd)."
     ),
     cfd_model: str = typer.Option("euler", help="CFD flow model: euler or rans-sa (URANS-SA)."),
-    cfd_grid: str = typer.Option("coarse", help="CFD grid level."),
-    cfd_airfoil: str = typer.Option("naca651213", help="CFD airfoil."),
-    cfd_limiter: str = typer.Option("van_albada", help="CFD MUSCL limiter."),
-    cfd_subiter: int = typer.Option(30, help="CFD dual-time sub-iterations per step (max)."),
-    cfd_dt: float = typer.Option(5e-4, help="CFD physical time step, s."),
+    cfd_grid: str = typer.Option("coarse", "--cfd-grid", "--grid", help="CFD grid level."),
+    cfd_airfoil: str = typer.Option(
+        "naca651213", "--cfd-airfoil", "--airfoil", help="CFD airfoil."
+    ),
+    cfd_limiter: str = typer.Option(
+        "van_albada", "--cfd-limiter", "--limiter", help="CFD MUSCL limiter."
+    ),
+    cfd_subiter: int = typer.Option(
+        30, "--cfd-subiter", "--subiter", help="CFD dual-time sub-iterations per step (max)."
+    ),
+    cfd_dt: float = typer.Option(5e-4, "--cfd-dt", "--dt", help="CFD physical time step, s."),
     output: Annotated[Path, typer.Option("-o", "--output", help="Result HDF5.")] = Path("run.h5"),
     csv: bool = typer.Option(True, help="Also write OUTPUT.csv."),
     plot: bool = typer.Option(True, help="Also write OUTPUT.png."),

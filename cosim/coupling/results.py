@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from cosim.coupling.analysis import BuzzAnalysis
 from cosim.coupling.master import CosimResult
+from solver.buzz_analysis import BuzzAnalysis
 from solver.files import atomic_path
 from solver.provenance import write_provenance
 

@@ -10,9 +10,9 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from cosim.coupling.analysis import BuzzAnalysis, analyze_buzz
 from cosim.coupling.config import CosimConfig
 from cosim.coupling.master import CosimResult, cosimulate
+from solver.buzz_analysis import BuzzAnalysis, analyze_buzz
 from solver.freestream import FreeStream
 
 MIN_ANALYSIS_POINTS = 16
@@ -65,7 +65,7 @@ def save_outputs(
     plottable = delta in result.values and c_mh in result.values
     n = len(result.time) if result.valid_points is None else result.valid_points
     if plot and plottable and n >= MIN_ANALYSIS_POINTS:
-        from cosim.coupling.plots import plot_buzz
+        from solver.buzz_plots import plot_buzz
 
         title = f"{title + ': ' if title else ''}{result.status}, {len(result.time) - 1} steps"
         if n < len(result.time):

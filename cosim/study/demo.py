@@ -7,7 +7,7 @@
    FMU (eq. 4, I_H = 0.554 kg m^2/m, k = 0, q_inf of `FreeStream(0.82)`) into ``output_dir``.
 2. `cosim.coupling.buzz.run_buzz` couples them (Gauss-Seidel, communication step = the ROM's sample
    time), released at rest from delta_start = 4 deg (the paper's M 0.82 case, Sec. 4.1).
-3. `cosim.coupling.analysis.analyze_buzz` gives the buzz frequency, k = 2 pi f c / U_inf and the
+3. `solver.buzz_analysis.analyze_buzz` gives the buzz frequency, k = 2 pi f c / U_inf and the
    limit-cycle amplitude on the second half of the run; they are compared with Table 1.
    A ROM is valid only within the deflections it was trained on: the demo runs with
    extrapolation allowed, so if the oscillation grows out of that range (the model's
@@ -23,8 +23,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from cosim.coupling.analysis import BuzzAnalysis
 from cosim.study.paper_reference import BUZZ_DELTA_START_DEG, INERTIA, TABLE1_K_BUZZ
+from solver.buzz_analysis import BuzzAnalysis
 
 DEMO_MACH = 0.82
 

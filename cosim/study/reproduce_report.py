@@ -4,7 +4,7 @@ figures corresponding to the paper's Figures 5, 7-9 and 11-13, and the tables as
     write_report(pipe, study, "docs/validation")   # -> paper.md, paper/*.png, paper/tables.h5
 
 Everything is read from the finished stage outputs of the pipeline (nothing is recomputed but
-the buzz analysis, `cosim.coupling.analysis.analyze_buzz`, on the second half of each free run).
+the buzz analysis, `solver.buzz_analysis.analyze_buzz`, on the second half of each free run).
 """
 
 from __future__ import annotations
@@ -17,11 +17,11 @@ from typing import Any
 
 import numpy as np
 
-from cosim.coupling.analysis import BuzzAnalysis, analyze_buzz
 from cosim.study import paper_reference as ref
 from cosim.study.paper_study import PaperStudy, buzz_name, harmonic_name, paper_pipeline
 from cosim.study.reproduce import Pipeline
 from cosim.study.reproduce_stages import read_history
+from solver.buzz_analysis import BuzzAnalysis, analyze_buzz
 
 U_INF = 270.0
 
@@ -133,7 +133,7 @@ def figure_training(pipe: Pipeline, path: Path) -> float:
 
 def figure_harmonic(pipe: Pipeline, study: PaperStudy, path_t: Path, path_f: Path) -> dict:
     """Figures 8 (C_MH(t)) and 9 (spectra) for every k; returns {k: (Q, Q_all)}."""
-    from cosim.coupling.analysis import amplitude_spectrum
+    from solver.buzz_analysis import amplitude_spectrum
 
     plt = _plt()
     n = len(study.harmonic_k)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.coupling.analysis import BuzzAnalysis, amplitude_spectrum
+from solver.buzz_analysis import BuzzAnalysis, amplitude_spectrum
 from solver.files import save_figure
 
 
