@@ -307,7 +307,9 @@ def test_cosim_stops_where_delta_leaves_the_training_range(small_rom, tmp_path) 
     start = math.degrees(limit) * 1.5  # released outside the range
     res = _invoke(["cosim", "--rom", small_rom, "--mach", "0.81", "--delta-start", start,
                    "--t-end", "0.02", "-o", out, "--no-progress"])  # fmt: skip
-    assert res.exit_code == 1 and "left its operating range" in res.output
+    assert res.exit_code == 1  # the master's bound or the ROM FMU's own guard
+    assert "left its operating range" in res.output or "training range" in res.output
+    assert not out.exists()  # stopped at the start: nothing written
 
 
 def test_allow_extrapolation_marks_the_result_invalid(small_rom, tmp_path) -> None:
