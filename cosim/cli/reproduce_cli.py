@@ -50,6 +50,11 @@ def paper(
         str | None, typer.Option(help="Address of an existing Dask scheduler.")
     ] = None,
     grid: Annotated[str, typer.Option(help="CFD grid level of every run.")] = "coarse",
+    train_mach: Annotated[
+        float, typer.Option(help="Mach number of the training and harmonic CFD runs.")
+    ] = 0.82,
+    alpha: Annotated[float, typer.Option(help="Angle of attack of every run, deg.")] = -1.0,
+    inertia: Annotated[float, typer.Option(help="I_H of the buzz runs, kg m^2 per m.")] = 0.554,
     train_steps: Annotated[int, typer.Option(help="Steps of the APRBS training run.")] = 6000,
     n_monte_carlo: Annotated[int, typer.Option(help="ROM ensemble members (paper: 10).")] = 10,
     harmonic_k: Annotated[
@@ -77,6 +82,9 @@ def paper(
     console = Console()
     study = PaperStudy(
         grid=grid,
+        train_mach=train_mach,
+        alpha_deg=alpha,
+        inertia=inertia,
         train_steps=train_steps,
         n_monte_carlo=n_monte_carlo,
         harmonic_k=_floats(harmonic_k),

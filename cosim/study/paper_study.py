@@ -52,7 +52,9 @@ class PaperStudy:
     """Sizes and settings of the reproduced study (defaults: the reduced one).
 
     CFD: ``grid`` level and ``dt`` (s) for every CFD run (the ROM must see the same grid it
-    is compared with); ``cfd_extra``: further `solver.stepper.CfdConfig` fields.
+    is compared with); ``cfd_extra``: further `solver.stepper.CfdConfig` fields; the
+    training and harmonic runs at ``train_mach``, every run at ``alpha_deg`` (the paper's
+    0.82 and -1 deg; a user's own case sets its own).
     Training: ``train_steps`` of the APRBS, its seed, hold range (steps), rate limit (deg per
     step) and amplitude (deg).
     ROM: ``max_order`` searched by the Lipschitz index, ``delays`` used (None: the Lipschitz
@@ -64,6 +66,8 @@ class PaperStudy:
 
     grid: str = "coarse"
     dt: float = 5e-4
+    train_mach: float = ref.TRAINING_MACH
+    alpha_deg: float = ref.ALPHA_DEG
     cfd_extra: dict[str, Any] = field(default_factory=dict)
     checkpoint_every: int = 100
     train_steps: int = 6000
@@ -95,7 +99,7 @@ class PaperStudy:
         fields = {
             "airfoil": "naca651213",
             "mach": mach,
-            "alpha_deg": ref.ALPHA_DEG,
+            "alpha_deg": self.alpha_deg,
             "grid": self.grid,
             "dt": self.dt,
             **self.cfd_extra,
@@ -132,7 +136,7 @@ def paper_pipeline(study: PaperStudy, root: str | Path) -> Pipeline:
             "cfd_training",
             forced_cfd_stage,
             {
-                "cfd": study.cfd(ref.TRAINING_MACH),
+                "cfd": study.cfd(study.train_mach),
                 "delta": delta,
                 "checkpoint_every": study.checkpoint_every,
             },
@@ -151,7 +155,7 @@ def paper_pipeline(study: PaperStudy, root: str | Path) -> Pipeline:
                 harmonic_name(k),
                 forced_cfd_stage,
                 {
-                    "cfd": study.cfd(ref.TRAINING_MACH),
+                    "cfd": study.cfd(study.train_mach),
                     "delta": signal,
                     "checkpoint_every": study.checkpoint_every,
                 },
