@@ -82,9 +82,9 @@ def _progress(title: str) -> Iterator[Callable[[int, int, dict[str, float]], Non
     """A rich progress bar fed by the runs' progress callback (steady residual, then steps)."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    columns = (
+    columns = (  # fits 80 columns: a short bar, the step, the state, the time
         TextColumn("{task.description}"),
-        BarColumn(),
+        BarColumn(bar_width=10),
         TextColumn("{task.completed}/{task.total}"),
         TextColumn("{task.fields[info]}"),
         TimeElapsedColumn(),
@@ -107,9 +107,8 @@ def _progress(title: str) -> Iterator[Callable[[int, int, dict[str, float]], Non
                 tasks[title],
                 completed=done,
                 info=(
-                    f"t={info['t']:.4f} s delta={math.degrees(info['delta']):+.2f} deg "
-                    f"CMH={info['CMH']:+.5f} sub={info['subiterations']} "
-                    f"drop={info['residual_drop']:.1f}"
+                    f"{math.degrees(info['delta']):+.2f}deg CMH{info['CMH']:+.4f} "
+                    f"sub{info['subiterations']} drop{info['residual_drop']:.1f}"
                 ),
             )
 
