@@ -4,11 +4,11 @@ co-simulation slave.
 Parameters name the case (flow model, airfoil, grid level, Mach, alpha, physical time step
 dt, ...); the flow model is "euler" (inviscid) or "rans-sa" (URANS with Spalart-Allmaras, the
 paper's fidelity; its pseudo-time scheme and CFL ramp are the model's defaults of
-`solver.stepper.CfdConfig`). A bad value fails the first step with fmi2Discard and names the
-value and what is allowed in the FMI log. At
+`solver.stepper.CfdConfig`). A bad value is fmi2Error at fmi2ExitInitializationMode with a
+message naming the value and what is allowed (and every later step is refused). At
 initialization the stepper builds the grid and converges the steady flow at the deflection
 `delta` holds then (the hinge's delta_start in the buzz loop). A communication step h must be
-n dt, n >= 1 (else fmi2Discard with the reason in the FMI log); each of its n physical steps
+n dt, n >= 1 (else fmi2Error with the reason in the FMI log); each of its n physical steps
 moves the aileron to the input delta held over the step (`CfdStepper.advance`), so the outputs
 after the step are the loads at t + h for delta(t + h) = delta: the same timing as the ROM FMU.
 The FMU state is the stepper's full state (flow field, BDF2 time levels, mesh history).

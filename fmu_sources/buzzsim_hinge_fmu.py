@@ -9,6 +9,8 @@ of the step and M_H = C_MH q_inf c_ref^2 of the current input (direct feedthroug
 
 from __future__ import annotations
 
+import math
+
 from pythonfmu import Fmi2Causality, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial
@@ -48,11 +50,27 @@ class BuzzsimHinge(BuzzSlave):
 
     def initialize(self) -> None:
         check_hinge_parameters(self.I_H, self.k)
+        if not (math.isfinite(self.q_inf) and self.q_inf >= 0.0):
+            raise ValueError(f"q_inf={self.q_inf!r} Pa is not allowed: need a finite q_inf >= 0")
+        if not (math.isfinite(self.c_ref) and self.c_ref > 0.0):
+            raise ValueError(f"c_ref={self.c_ref!r} m is not allowed: need a finite c_ref > 0")
+        if not (math.isfinite(self.delta_start) and math.isfinite(self.delta_dot_start)):
+            raise ValueError(
+                f"delta_start={self.delta_start!r} rad, delta_dot_start="
+                f"{self.delta_dot_start!r} rad/s are not allowed: need finite values"
+            )
         self.delta = self.delta_start
         self.delta_dot = self.delta_dot_start
 
     def advance(self, current_time: float, step_size: float) -> None:
         moment = self.C_MH * self.q_inf * self.c_ref**2
+        if not math.isfinite(moment):
+            raise ValueError(
+                f"input C_MH={self.C_MH!r} gives the moment {moment!r} N m/m: need a finite "
+                "hinge moment"
+            )
+        if not step_size > 0.0:
+            raise ValueError(f"communication step h={step_size!r} s: need h > 0")
         self.delta, self.delta_dot = hinge_step(
             self.delta, self.delta_dot, moment, self.I_H, self.k, step_size
         )

@@ -3,7 +3,7 @@
 The model is `resources/rom_model.h5` (embedded by `buzzsim fmu build rom --model`); the
 slave imports the installed `rom` package to run it. Discrete time with the ROM's sample
 time T_s (the DefaultExperiment stepSize): a communication step h must be n T_s, n >= 1,
-otherwise the step fails with fmi2Discard and an error message in the FMI log.
+otherwise the step fails with fmi2Error and an error message in the FMI log.
 
 Timing: the input delta set before a step is held over it; each of the n samples of the step
 is delta_k = delta (eq. 3: C_MH_k from delta_k .. delta_{k-m} and C_MH_{k-1} .. C_MH_{k-n}),
@@ -14,9 +14,11 @@ delta(t_{n+1}) before the step from t_n (Gauss-Seidel after the hinge) gets exac
 step and so shows C_MH(t_{n+1}) = simulate(delta(t_0), delta(t_0), delta(t_1), ...)[n + 1],
 one sample behind its input.
 
-The ROM does not extrapolate: when delta leaves the largest |delta| of the training data (the
-model file's `training_delta_max` attribute, if it has one) the FMU logs one warning
-(fmi2Warning) naming the time and value, and goes on.
+The ROM is valid within its training data: a |delta| above the largest of the training data
+(the model file's `training_delta_max` attribute, if it has one) is an error (logged with the
+time and value; fmi2Error), at initialization or at a step, unless the Boolean parameter
+`allow_extrapolation` is true: then the FMU logs one warning (fmi2Warning) and goes on. A
+delta that is not finite is an error.
 """
 
 from __future__ import annotations
@@ -54,10 +56,30 @@ class BuzzsimRom(BuzzSlave):
         self.add_input("delta", 0.0, "rad", "aileron deflection, held over the step")
         self.add_output("C_MH", "1", "hinge moment coefficient, ensemble mean")
         self.add_output("C_MH_std", "1", "ensemble standard deviation of C_MH")
+        self.add_boolean_parameter(
+            "allow_extrapolation",
+            False,
+            "true: a |delta| beyond the training range only warns (the ROM extrapolates); "
+            "false: it is an error",
+        )
         self._stepper: rom.RomStepper | None = None
         self._step_size, self._samples = 0.0, 1  # the last communication step, in samples
 
+    def _check_input(self, when: str) -> None:
+        """ValueError for a delta the ROM must not take (not finite; beyond the training range
+        unless extrapolation is allowed)."""
+        delta = self.delta
+        if not math.isfinite(delta):
+            raise ValueError(f"input delta={delta!r} rad {when} is not finite: give a deflection")
+        if abs(delta) > self.delta_max and not self.allow_extrapolation:
+            raise ValueError(
+                f"delta={delta:.4g} rad {when} is outside the training range |delta| <= "
+                f"{self.delta_max:.4g} rad of this ROM: refused (set the parameter "
+                "allow_extrapolation=true to let the ROM extrapolate)"
+            )
+
     def initialize(self) -> None:
+        self._check_input("at initialization")
         self._stepper = self.model.stepper()
         self._step = self._stepper.step
         self.C_MH, self.C_MH_std = self._step(self.delta)
@@ -67,6 +89,8 @@ class BuzzsimRom(BuzzSlave):
             self._samples = steps_in(step_size, self.sample_time)
             self._step_size = step_size
         step, delta = self._step, self.delta
+        if not abs(delta) <= self.delta_max:  # also NaN: checked off the fast path
+            self._check_input(f"at t={current_time:.6g} s")
         for _ in range(self._samples):
             self.C_MH, self.C_MH_std = step(delta)
         if abs(delta) > self.delta_max and not self._warned:
@@ -75,7 +99,7 @@ class BuzzsimRom(BuzzSlave):
             self.log(
                 f"delta={delta:.4g} rad at t={t:.6g} s is outside "
                 f"the training range |delta| <= {self.delta_max:.4g} rad: the ROM extrapolates "
-                "from here on",
+                "from here on (allow_extrapolation=true)",
                 Fmi2Status.warning,
             )
 

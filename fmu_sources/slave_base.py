@@ -7,8 +7,12 @@ Rules kept here once for all slaves (pythonfmu 0.7 facts, issue 5):
 
 * An exception must never leave an FMU callback (pythonfmu's C++ layer then frees the Python
   instance twice). `do_step` catches everything, sends the message to the FMI logger with
-  status error and returns False, which the importer sees as ``fmi2Discard``. A failure in
-  `exit_initialization_mode` is logged at once and reported by the first `do_step`.
+  status error and returns False; a failure in `exit_initialization_mode` is logged at once
+  the same way, and every later `do_step` is refused naming it. The status layer in front of
+  pythonfmu's library (`cosim.export.pythonfmu_shim`, linux64) turns a call that logged an
+  error into ``fmi2Error`` (pythonfmu alone: fmi2Discard, fmi2OK).
+* Outputs are calculated in initialization mode too: a `get_real` there runs `initialize` for
+  the parameters and inputs set so far (`_initial_outputs`).
 * The FMU state is the full internal state: the registered variables that hold a value plus
   what `get_internal_state` returns (delay buffers, a flow field: override it and
   `set_internal_state`), deep-copied both ways, serialized with pickle (so deserialize only
@@ -16,24 +20,72 @@ Rules kept here once for all slaves (pythonfmu 0.7 facts, issue 5):
 * Parameter start values come from ``parameters.json`` in the FMU resources, written by
   `cosim.export.fmu_build` when the FMU is built, so the modelDescription start values are the
   values the slave really starts with.
+* Every instance calls `guard_library_exit`, which keeps the process from corrupting its heap at
+  exit (pythonfmu 0.7's unload hook, see there), in whatever host loaded the FMU.
 """
 
 from __future__ import annotations
 
 import copy
+import ctypes
 import json
 import math
+import os
 import pickle
+import sys
 import traceback
 from abc import abstractmethod
 from pathlib import Path
 from typing import Any
 from xml.etree.ElementTree import Element
 
-from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 PARAMETERS_FILE = "parameters.json"
+
+#: FMU libraries (file path) whose `finalizePythonInterpreter` runs at process exit.
+_EXIT_GUARDED: dict[str, ctypes.CDLL] = {}
+
+
+def guard_library_exit(resources: str | None) -> None:
+    """Make the exit of the process that loaded this FMU's pythonfmu library safe.
+
+    pythonfmu 0.7 (also its master branch, NTNU-IHB/PythonFMU #228, #229) keeps its Python
+    state in a global ``std::shared_ptr`` and resets it in an ``__attribute__((destructor))``.
+    Its STB_GNU_UNIQUE symbols keep the library loaded until the process exits; there the C++
+    destructor of the global runs first (exit handlers) and frees the shared block, then the
+    ELF destructor writes into that freed block: "corrupted double-linked list", exit code 134,
+    in any host (fmpy, buzzsim, a C program).
+
+    The cure is the library's own exported ``finalizePythonInterpreter()`` (it resets the global
+    while it is alive) run before that destructor. This registers it once per loaded library
+    with ``__cxa_atexit``: registered after the library's static constructors, it runs before
+    their destructors, also in a host without Python, and after the Python of a Python host has
+    finalized (it calls no Python). A second call is a no-op, so several FMUs, or two copies of
+    this module, are safe. A reference from ``dlopen(RTLD_NOLOAD)`` that is never closed keeps
+    the library, and so the registered function, mapped until exit. Linux only (the Windows
+    DLL detach hook runs before the DLL's static destructors).
+    """
+    if resources is None or not sys.platform.startswith("linux"):
+        return
+    binaries = Path(resources).parent / "binaries"
+    for library in sorted(binaries.glob("*/*.so")):
+        key = str(library.resolve())
+        if key in _EXIT_GUARDED:
+            continue
+        try:  # only the copy the host loaded; another platform's file is not mapped
+            handle = ctypes.CDLL(key, mode=os.RTLD_NOLOAD | os.RTLD_NOW)
+        except OSError:
+            continue
+        finalize = getattr(handle, "finalizePythonInterpreter", None)
+        if finalize is None:
+            continue
+        register = ctypes.CDLL(None).__cxa_atexit
+        register.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
+        register.restype = ctypes.c_int
+        if register(ctypes.cast(finalize, ctypes.c_void_p), None, None) == 0:
+            _EXIT_GUARDED[key] = handle
 
 
 class SiReal(Real):
@@ -65,6 +117,9 @@ class BuzzSlave(Fmi2Slave):
         self._parameter_defaults = self._read_parameter_defaults()
         self._real_getters: dict[int, Any] | None = None
         self._real_setters: dict[int, Any] = {}
+        self._initializing = False
+        self._initialized_for: tuple | None = None  # the values `initialize` last ran with
+        guard_library_exit(self.resources)
 
     # -- declaring variables -------------------------------------------------------------
     def _read_parameter_defaults(self) -> dict[str, Any]:
@@ -94,6 +149,19 @@ class BuzzSlave(Fmi2Slave):
         setattr(self, name, str(self._parameter_defaults.get(name, default)))
         self.register_variable(
             String(
+                name,
+                causality=Fmi2Causality.parameter,
+                variability=Fmi2Variability.fixed,
+                initial=Fmi2Initial.exact,
+                description=description,
+            )
+        )
+
+    def add_boolean_parameter(self, name: str, default: bool, description: str) -> None:
+        """A Boolean parameter (a switch); its start value is the build value."""
+        setattr(self, name, bool(self._parameter_defaults.get(name, default)))
+        self.register_variable(
+            Boolean(
                 name,
                 causality=Fmi2Causality.parameter,
                 variability=Fmi2Variability.fixed,
@@ -140,6 +208,8 @@ class BuzzSlave(Fmi2Slave):
         """pythonfmu's get_real without its per-call type checks (they run for an unknown
         or non-Real reference only, and raise its TypeError)."""
         getters = self._real_getters or self._build_real_accessors()
+        if self._initializing:
+            self._initial_outputs()
         try:
             return [float(getters[vr]()) for vr in vrs]
         except KeyError:
@@ -169,11 +239,47 @@ class BuzzSlave(Fmi2Slave):
     def setup_experiment(self, start_time: float, stop_time: float | None, tolerance) -> None:
         self.start_time = float(start_time)
 
+    def enter_initialization_mode(self) -> None:
+        self._initializing = True
+
     def exit_initialization_mode(self) -> None:
+        self._initializing = False
+        if self._initialized_for == self._settable_values():
+            return  # `initialize` already ran for these values (an output read in init. mode)
         try:
             self.initialize()
         except Exception as exc:
             self._fail("initialization", exc)
+
+    def _settable_values(self) -> tuple:
+        """The parameters and inputs now: what `initialize` computes the outputs from."""
+        return tuple(
+            (v.name, getattr(self, v.name))
+            for v in self.vars.values()
+            if v.causality in (Fmi2Causality.parameter, Fmi2Causality.input)
+        )
+
+    def _initial_outputs(self) -> None:
+        """Outputs in initialization mode (FMI 2.0: calculated outputs may be read there): the
+        values `initialize` gives for the parameters and inputs set so far, which are also the
+        values the first step starts from. `initialize` runs again only when one of them
+        changed; a failure here leaves the outputs as they are and is logged as a warning
+        (the parameters may still change; fmi2ExitInitializationMode reports it as an error).
+        """
+        values = self._settable_values()
+        if values == self._initialized_for:
+            return
+        try:
+            self.initialize()
+        except Exception as exc:
+            self._initialized_for = None
+            self.log(
+                f"{self.instance_name}: outputs not available in initialization mode yet: "
+                f"{type(exc).__name__}: {exc}",
+                Fmi2Status.warning,
+            )
+            return
+        self._initialized_for = values
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         if self._error is not None:

@@ -68,10 +68,12 @@ def test_ctrl_c_stops_cleanly_with_the_steps_done(fmus) -> None:
 
 
 def test_an_fmu_error_ends_the_run_and_keeps_the_results(fmus, tmp_path) -> None:
-    # the ROM-like rule in the master: a bad parameter makes the hinge's first step fail
-    result = cosimulate(*loop(fmus, I_H=0.0), MasterOptions(t_end=0.01, step=1e-3))
+    # a finite C_MH of -5e306 is an infinite hinge moment: the hinge's first step fails
+    specs, connections = loop(fmus)
+    specs[1] = FmuSpec("aero", fmus["aero"], {"a": 1e308})
+    result = cosimulate(specs, connections, MasterOptions(t_end=0.01, step=1e-3))
     assert result.status == "failed"
-    assert "fmi2DoStep" in result.message and "I_H=0.0" in result.message
+    assert "fmi2DoStep" in result.message and "need a finite hinge moment" in result.message
     assert len(result.time) == 1
     path = write_hdf5(result, tmp_path / "failed.h5")
     assert read_hdf5(path).status == "failed"
@@ -205,7 +207,10 @@ def test_first_ctrl_c_finishes_the_step_then_stops(fmus) -> None:
 
 
 def test_a_non_finite_coupled_value_stops_the_run(fmus) -> None:
-    # an infinite dynamic pressure makes the hinge's moment, and so delta, non-finite
-    result = cosimulate(*loop(fmus, q_inf=math.inf), MasterOptions(t_end=0.01, step=1e-3))
+    # a huge aerodynamic stiffness overflows C_MH after the first step (the FMUs refuse
+    # non-finite parameters and moments themselves)
+    specs, connections = loop(fmus)
+    specs[1] = FmuSpec("aero", fmus["aero"], {"a": 1e300})
+    result = cosimulate(specs, connections, MasterOptions(t_end=0.01, step=1e-3))
     assert result.status == "failed" and "non-finite" in result.message
     assert len(result.time) == 1

@@ -42,9 +42,8 @@ def test_a_bad_case_is_an_fmi_error_not_a_crash(fmus) -> None:
     cfd, _ = fmus
     with FmuInstance(cfd, "cfd") as inst:
         inst.set_parameters({"mach": 1.5})
-        inst.initialize(0.0)
-        with pytest.raises(FmuCallError, match=r"fmi2DoStep.*mach=1\.5"):
-            inst.do_step(0.0, 5e-4)
+        with pytest.raises(FmuCallError, match=r"fmi2ExitInitializationMode.*status 3.*mach=1\.5"):
+            inst.initialize(0.0)
 
 
 def test_cfd_fmu_with_the_rans_sa_model_validates(tmp_path) -> None:
@@ -78,9 +77,11 @@ def test_a_bad_flow_model_is_an_fmi_error_naming_it(fmus) -> None:
     cfd, _ = fmus
     with FmuInstance(cfd, "cfd") as inst:
         inst.set_parameters({"model": "rans-x"})
-        inst.initialize(0.0)  # the error is logged at once (fmi2Error), the FMU lives on
+        with pytest.raises(FmuCallError, match=r"fmi2ExitInitializationMode.*model='rans-x'"):
+            inst.initialize(0.0)
         errors = [message for status, message in inst.messages if status == 3]
         assert any("model='rans-x'" in m and "euler, rans-sa" in m for m in errors), errors
+        # the instance lives on: a step is refused with the reason, not a crash
         with pytest.raises(FmuCallError, match=r"fmi2DoStep.*model='rans-x'"):
             inst.do_step(0.0, 5e-4)
 

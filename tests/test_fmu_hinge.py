@@ -2,6 +2,7 @@
 the hinge FMU: fmpy validate, units, full state round trip, bad parameters via FMI status."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -111,12 +112,24 @@ def test_hinge_fmu_steps_exactly_and_restores_its_state(hinge_fmu: str) -> None:
         fmu.free_state(restored)
 
 
-def test_bad_inertia_is_an_fmi_error_naming_the_value(hinge_fmu: str) -> None:
+@pytest.mark.parametrize(
+    ("name", "value", "message"),
+    [
+        ("I_H", -1.0, r"I_H=-1\.0 kg m\^2 .* need I_H > 0"),
+        ("I_H", 0.0, r"I_H=0\.0 .* need I_H > 0"),
+        ("k", -2.0, r"k=-2\.0 N m/rad .* need k >= 0"),
+        ("q_inf", math.nan, r"q_inf=nan Pa .* need a finite q_inf >= 0"),
+        ("c_ref", 0.0, r"c_ref=0\.0 m .* need a finite c_ref > 0"),
+    ],
+)
+def test_bad_parameter_is_an_fmi_error_at_initialization_naming_the_value(
+    hinge_fmu: str, name: str, value: float, message: str
+) -> None:
     with FmuInstance(hinge_fmu, "hinge") as fmu:
-        fmu.set_parameters({"I_H": -1.0})
-        fmu.initialize(0.0)
-        with pytest.raises(FmuCallError, match=r"fmi2DoStep.*I_H=-1\.0"):
-            fmu.do_step(0.0, 5e-4)
+        fmu.set_parameters({name: value})
+        with pytest.raises(FmuCallError, match=r"fmi2ExitInitializationMode.*status 3") as info:
+            fmu.initialize(0.0)
+        assert re.search(message, str(info.value))
 
 
 def test_check_of_parameters_names_the_allowed_range() -> None:

@@ -51,11 +51,13 @@ def test_rom_fmu_validates_with_the_model_sample_time(model_and_fmus) -> None:
     assert validate(fmu) == []
     md = read_model_description(str(fmu))
     assert float(md.defaultExperiment.stepSize) == model.sample_time_
-    assert {v.name: v.unit for v in md.modelVariables} == {
+    assert {v.name: v.unit for v in md.modelVariables if v.type == "Real"} == {
         "delta": "rad",
         "C_MH": "1",
         "C_MH_std": "1",
     }
+    switch = next(v for v in md.modelVariables if v.name == "allow_extrapolation")
+    assert (switch.type, switch.causality, switch.start) == ("Boolean", "parameter", "false")
 
 
 def test_fmpy_simulate_is_rom_simulate_one_sample_behind(model_and_fmus) -> None:
@@ -99,11 +101,8 @@ def test_fmpy_simulate_from_the_shell(model_and_fmus, tmp_path) -> None:
         text=True,
         timeout=120,
     )
-    # Known defect (pythonfmu 0.7 + fmpy 0.3.32, see the README): in about a third of the runs
-    # the fmpy process aborts in glibc at exit, after the results are written
-    # ("corrupted double-linked list", SIGABRT). Anything else is a failure.
-    exit_abort = run.returncode == -6 and "corrupted" in run.stderr
-    assert run.returncode == 0 or exit_abort, run.stderr
+    # no abort at exit (pythonfmu 0.7's unload hook; fmu_sources.slave_base.guard_library_exit)
+    assert run.returncode == 0, run.stderr
     result = np.genfromtxt(out, delimiter=",", names=True)
     assert result.size == t.size
     np.testing.assert_allclose(result["C_MH"], model.simulate(np.r_[u[0], u[:-1]]), atol=1e-15)
@@ -147,7 +146,7 @@ def test_a_step_that_is_not_a_multiple_of_the_sample_time_is_an_fmi_error(
     with FmuInstance(fmu, "aero") as inst:
         inst.initialize(0.0)
         inst.do_step(0.0, 2 * DT)  # a multiple is fine
-        with pytest.raises(FmuCallError, match=r"fmi2DoStep.*discard.*not a whole multiple"):
+        with pytest.raises(FmuCallError, match=r"fmi2DoStep.*error.*not a whole multiple"):
             inst.do_step(2 * DT, 1.5 * DT)
 
 
@@ -228,30 +227,55 @@ def test_buzzsim_cosim_rom_native_runs_the_c_fmu_of_the_same_model(
     np.testing.assert_allclose(back["aero.C_MH"], c_mh, rtol=0, atol=1e-13)
 
 
-def test_rom_native_with_an_fmu_file_is_an_error_naming_it(tmp_path) -> None:
+def test_rom_native_with_an_fmu_file_is_an_error_naming_it(model_and_fmus, tmp_path) -> None:
     from typer.testing import CliRunner
 
     from cosim.cli.main import app
 
-    args = ["cosim", "--rom", "given.fmu", "--rom-native", "--no-progress"]
+    _, fmu, *_ = model_and_fmus
+    args = ["cosim", "--rom", str(fmu), "--rom-native", "--no-progress"]
     result = CliRunner().invoke(app, [*args, "-o", str(tmp_path / "r.h5")])
-    assert result.exit_code == 1
-    assert "'given.fmu' is an FMU already" in " ".join(result.output.split())
+    assert result.exit_code in (1, 2)  # an error of the options (cosim/cli/cosim_cli.py)
+    assert f"'{fmu}' is an FMU already" in " ".join(result.output.split())
 
 
-def test_leaving_the_training_range_is_one_fmi_warning(model_and_fmus, tmp_path) -> None:
+@pytest.fixture(scope="module")
+def limited_rom_fmu(model_and_fmus, tmp_path_factory) -> Path:
+    """The test ROM with a recorded training range of |delta| <= 0.08 rad."""
     import shutil
 
     import h5py
 
-    _, fmu, signal, _ = model_and_fmus
-    path = tmp_path / "rom.h5"
+    _, fmu, *_ = model_and_fmus
+    folder = tmp_path_factory.mktemp("limited")
+    path = folder / "rom.h5"
     shutil.copyfile(Path(fmu).parent / "rom.h5", path)
     with h5py.File(path, "a") as f:
         f.attrs["training_delta_max"] = 0.08  # the harmonic signal reaches 0.1 rad
-    rom_fmu = build_fmu("rom", tmp_path / "rom.fmu", resources={"rom_model.h5": path})
+    return build_fmu("rom", folder / "rom.fmu", resources={"rom_model.h5": path})
+
+
+def test_leaving_the_training_range_is_an_fmi_error(model_and_fmus, limited_rom_fmu) -> None:
+    _, _, signal, _ = model_and_fmus
     result = cosimulate(
-        [FmuSpec("signal", signal), FmuSpec("aero", rom_fmu)],
+        [FmuSpec("signal", signal), FmuSpec("aero", limited_rom_fmu)],
+        [Connection("signal.delta", "aero.delta")],
+        MasterOptions(t_end=0.1, step=DT),
+    )
+    assert result.status == "failed"
+    assert "status 3" in result.message and "outside the training range" in result.message
+    assert "allow_extrapolation=true" in result.message
+    inside = np.abs(result["signal.delta"]) <= 0.08
+    assert inside.all() and not inside.size == 201  # stopped at the first delta beyond
+
+
+def test_allow_extrapolation_makes_it_one_fmi_warning(model_and_fmus, limited_rom_fmu) -> None:
+    _, _, signal, _ = model_and_fmus
+    result = cosimulate(
+        [
+            FmuSpec("signal", signal),
+            FmuSpec("aero", limited_rom_fmu, {"allow_extrapolation": True}),
+        ],
         [Connection("signal.delta", "aero.delta")],
         MasterOptions(t_end=0.1, step=DT),
     )

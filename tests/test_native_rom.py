@@ -5,6 +5,7 @@ state, fmpy validate/simulate, the shipped sources rebuild, and clear build erro
 import shutil
 import subprocess
 import zipfile
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -270,14 +271,42 @@ def test_model_variants_compile_and_agree(variant, tmp_path) -> None:
     np.testing.assert_allclose(out[:, 0], mean, rtol=1e-12, atol=1e-12 * np.abs(mean).max())
 
 
-def test_leaving_the_training_range_is_one_fmi_warning(built, tmp_path) -> None:
+@pytest.fixture(scope="module")
+def ranged_fmu(built, tmp_path_factory) -> Path:
+    """The native FMU of the test ROM with a recorded training range |delta| <= 0.2 rad."""
     _, _, folder = built
-    path = tmp_path / "ranged.h5"
+    out = tmp_path_factory.mktemp("ranged")
+    path = out / "ranged.h5"
     path.write_bytes((folder / "rom.h5").read_bytes())
     with h5py.File(path, "r+") as f:
         f.attrs["training_delta_max"] = 0.2  # rad, as rom/data's shipped model records it
-    fmu = build_native_rom_fmu(path, tmp_path / "ranged.fmu")
-    with FmuInstance(fmu, "rom") as inst:
+    return build_native_rom_fmu(path, out / "ranged.fmu")
+
+
+def test_leaving_the_training_range_is_an_fmi_error(ranged_fmu) -> None:
+    with FmuInstance(ranged_fmu, "rom") as inst:
+        inst.initialize(0.0)
+        for n, delta in enumerate([0.1, 0.19]):
+            inst.set_scalar(0, delta)
+            inst.do_step(n * DT, DT)
+        inst.set_scalar(0, -0.25)
+        with pytest.raises(FmuCallError, match=r"status 3.*delta=-0\.25 rad at t=0\.001 s is "
+                           r"outside the training range.*allow_extrapolation=true"):
+            inst.do_step(2 * DT, DT)
+
+
+def test_a_start_beyond_the_training_range_is_refused_at_initialization(ranged_fmu) -> None:
+    with FmuInstance(ranged_fmu, "rom") as inst:
+        inst.setup_experiment(0.0)
+        inst.enter_initialization_mode()
+        inst.set_scalar(0, 0.3)
+        with pytest.raises(FmuCallError, match=r"delta=0\.3 rad at initialization is outside"):
+            inst.exit_initialization_mode()
+
+
+def test_allow_extrapolation_makes_it_one_fmi_warning(ranged_fmu) -> None:
+    with FmuInstance(ranged_fmu, "rom") as inst:
+        inst.set_parameters({"allow_extrapolation": True})
         inst.initialize(0.0)
         for n, delta in enumerate([0.1, 0.19, 0.25, 0.3, -0.4, 0.0]):
             inst.set_scalar(0, delta)

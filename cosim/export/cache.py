@@ -24,15 +24,25 @@ def cached_fmu(
 ) -> Path:
     """The FMU `build_fmu` would make, built once into `cache_dir` and reused.
 
-    The file name is a hash of the slave script, `slave_base.py`, the pythonfmu version, the
+    The file name is a hash of the slave script, `slave_base.py`, the building modules (the
+    patched modelDescription, the status layer's C source), the pythonfmu version, the
     parameters and the resource files, so a changed input builds a new FMU.
     """
     from pythonfmu import __version__ as pythonfmu_version
 
+    from cosim.export import fmi, fmu_build, pythonfmu_shim
+    from cosim.export.native_build import TEMPLATES_DIR
+
     if kind not in FMU_SCRIPTS:
         raise ConfigError(f"FMU kind {kind!r} is not known: choose one of {sorted(FMU_SCRIPTS)}")
     digest = hashlib.sha256()
-    for source in (FMU_SOURCES_DIR / FMU_SCRIPTS[kind], FMU_SOURCES_DIR / "slave_base.py"):
+    builders = [Path(m.__file__) for m in (fmi, fmu_build, pythonfmu_shim)]
+    for source in (
+        FMU_SOURCES_DIR / FMU_SCRIPTS[kind],
+        FMU_SOURCES_DIR / "slave_base.py",
+        *builders,
+        TEMPLATES_DIR / pythonfmu_shim.SHIM_SOURCE,
+    ):
         digest.update(source.read_bytes())
     digest.update(pythonfmu_version.encode())
     digest.update(json.dumps(dict(parameters or {}), sort_keys=True, default=str).encode())

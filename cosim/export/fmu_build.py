@@ -7,7 +7,9 @@
 2. `patch_model_description` adds what pythonfmu does not write: the UnitDefinitions of the
    SI units the variables declare (SI base-unit exponents) and ModelStructure/InitialUnknowns
    (every output is calculated at initialization).
-3. `fmpy.validate_fmu` must report no problem, else `FmuBuildError` lists them.
+3. On Linux the status layer (`cosim.export.pythonfmu_shim`, compiled with the system C
+   compiler) goes in front of pythonfmu's linux64 library: strict FMI statuses.
+4. `fmpy.validate_fmu` must report no problem, else `FmuBuildError` lists them.
 """
 
 from __future__ import annotations
@@ -168,6 +170,14 @@ def build_fmu(
             sys.path[:] = saved_path
     built = Path(built)
     _rewrite_model_description(built)
+    if sys.platform.startswith("linux"):
+        from cosim.export.native_build import NativeBuildError
+        from cosim.export.pythonfmu_shim import add_status_layer
+
+        try:
+            add_status_layer(built)
+        except NativeBuildError as exc:
+            raise FmuBuildError(f"the {kind} FMU's status layer: {exc}") from exc
     if check:
         problems = validate(built)
         if problems:

@@ -54,13 +54,15 @@ class NativeBuildError(RuntimeError):
 
 @dataclass(frozen=True)
 class Variable:
-    """One Real variable of a native FMU (value reference = its position in the list)."""
+    """One variable of a native FMU (value reference = its position in the list): a Real, or
+    a Boolean parameter (``type="Boolean"``, start 0 or 1, no unit)."""
 
     name: str
     causality: str  # "parameter", "input" or "output"
     unit: str
     description: str
     start: float | None = None
+    type: str = "Real"
 
 
 def fmi_headers_dir() -> Path:
@@ -92,20 +94,28 @@ def find_compiler(compiler: str | None = None) -> str:
     )
 
 
-def compile_command(compiler: str, sources: Sequence[str], output: str) -> list[str]:
+def compile_command(
+    compiler: str, sources: Sequence[str], output: str, libraries: Sequence[str] = ("m",)
+) -> list[str]:
     """The compile command line (also written to sources/build.sh)."""
-    return [compiler, *CFLAGS, "-shared", "-I.", "-o", output, *sources, "-lm"]
+    links = [f"-l{name}" for name in libraries]
+    return [compiler, *CFLAGS, "-shared", "-I.", "-o", output, *sources, *links]
 
 
 def compile_shared_library(
-    source_dir: Path, sources: Sequence[str], output: Path, compiler: str | None = None
+    source_dir: Path,
+    sources: Sequence[str],
+    output: Path,
+    compiler: str | None = None,
+    libraries: Sequence[str] = ("m",),
 ) -> list[str]:
-    """Compile the C `sources` in `source_dir` into the shared library `output`.
+    """Compile the C `sources` in `source_dir` into the shared library `output`, linked with
+    `libraries` (names without -l).
 
     Returns the command line; NativeBuildError with the compiler's messages on failure.
     """
     cc = find_compiler(compiler)
-    command = compile_command(cc, sources, str(output))
+    command = compile_command(cc, sources, str(output), libraries)
     try:
         done = subprocess.run(command, cwd=source_dir, capture_output=True, text=True, timeout=300)
     except (OSError, subprocess.TimeoutExpired) as exc:
@@ -179,7 +189,7 @@ def model_description(
     for name in source_files:
         ET.SubElement(files, "File", name=name)
     try:
-        root.append(unit_definitions(v.unit for v in variables))
+        root.append(unit_definitions(v.unit for v in variables if v.type == "Real"))
     except ValueError as exc:
         raise NativeBuildError(str(exc)) from None
     categories = ET.SubElement(root, "LogCategories")
@@ -207,7 +217,11 @@ def model_description(
             attrs |= {"variability": "continuous"}
         else:
             attrs |= {"variability": "continuous", "initial": "calculated"}
-        node = ET.SubElement(ET.SubElement(mv, "ScalarVariable", attrs), "Real", unit=v.unit)
+        scalar = ET.SubElement(mv, "ScalarVariable", attrs)
+        if v.type == "Boolean":
+            ET.SubElement(scalar, "Boolean", start="true" if v.start else "false")
+            continue
+        node = ET.SubElement(scalar, "Real", unit=v.unit)
         if v.causality != "output":
             node.set("start", repr(float(v.start or 0.0)))
     structure = ET.SubElement(root, "ModelStructure")

@@ -70,6 +70,7 @@ def hinge_config(variables: list[Variable], guid: str) -> str:
         f"#define MODEL_IDENTIFIER {c_string(MODEL_IDENTIFIER)}",
         f"#define MODEL_GUID {c_string('{' + guid + '}')}",
         f"#define N_REALS {len(variables)}",
+        "#define N_BOOLEANS 0",
     ]
     for vr, v in enumerate(variables):
         lines.append(f"#define VR_{v.name.upper()} {vr}")

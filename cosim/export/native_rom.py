@@ -17,8 +17,10 @@ rule of the pythonfmu ROM FMU (`fmu_sources/buzzsim_rom_fmu.py`):
   message in the FMI log; each of the n samples takes the held input;
 * at initialization the outputs are those of sample 0 for delta(t_0) (delay lines at rest),
   and in initialization mode they are already available for the current input;
-* one fmi2Warning (status and log) when delta first leaves the training range recorded in
-  the file (``training_delta_max``), as the pythonfmu ROM FMU logs;
+* a |delta| beyond the training range recorded in the file (``training_delta_max``) is
+  fmi2Error with a message, unless the Boolean parameter ``allow_extrapolation`` (value
+  reference 3, default false) is true: then one fmi2Warning when delta first leaves it, as the
+  pythonfmu ROM FMU does;
 * full FMU state (delay lines, counters): get/set/serialize.
 """
 
@@ -45,6 +47,15 @@ VARIABLES = (
     Variable("delta", "input", "rad", "aileron deflection, held over the step", 0.0),
     Variable("C_MH", "output", "1", "hinge moment coefficient, ensemble mean"),
     Variable("C_MH_std", "output", "1", "ensemble standard deviation of C_MH"),
+    Variable(
+        "allow_extrapolation",
+        "parameter",
+        "",
+        "true: a |delta| beyond the training range only warns (the ROM extrapolates); "
+        "false: it is an error",
+        0.0,
+        "Boolean",
+    ),
 )
 
 
@@ -141,6 +152,8 @@ def rom_sources(arrays: dict, guid: str) -> dict[str, str]:
 #define VR_DELTA 0
 #define VR_C_MH 1
 #define VR_C_MH_STD 2
+#define N_BOOLEANS 1
+#define BOOLEAN_VR0 3 /* allow_extrapolation */
 
 #define ROM_J {j}            /* ensemble members */
 #define ROM_MMAX {m_max}         /* local models, padded to the largest member */
@@ -163,6 +176,7 @@ typedef struct {{
     long long pos[3];                /* ring positions pu, py; started flag */
     long long n_steps;               /* samples taken */
     int warned;                      /* the training-range warning was given */
+    int b[N_BOOLEANS];               /* allow_extrapolation */
     double z[ROM_P], phi[ROM_MMAX], acc[ROM_MMAX], v[ROM_D_IN], h1[ROM_H1D], h2[ROM_H2D];
     double y_members[ROM_J];         /* scratch of one step */
 }} ModelData;

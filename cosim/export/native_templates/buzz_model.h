@@ -10,7 +10,9 @@
 
 #include <stddef.h>
 
-#include "model_config.h" /* generated: MODEL_IDENTIFIER, MODEL_GUID, N_REALS, ModelData */
+#include "model_config.h" /* generated: MODEL_IDENTIFIER, MODEL_GUID, N_REALS, ModelData,
+                           * N_BOOLEANS (Boolean parameters in ModelData.b[] from value
+                           * reference BOOLEAN_VR0 on) */
 
 enum { CAUSALITY_PARAMETER = 0, CAUSALITY_INPUT = 1, CAUSALITY_OUTPUT = 2 };
 
@@ -32,5 +34,10 @@ int model_initialize(ModelData *m, char *message, size_t size);
  * goes to the log with fmi2Warning) or MODEL_ERROR (with a message). */
 enum { MODEL_OK = 0, MODEL_ERROR = 1, MODEL_WARNING = 2 };
 int model_do_step(ModelData *m, double t, double h, char *message, size_t size);
+
+/* a ModelData from a state (fmi2SetFMUstate, fmi2DeSerializeFMUstate) that this model can be
+ * in: every index in range, every flag 0 or 1, every number finite where it must be. Returns
+ * 0, or nonzero with a message naming the first bad field. */
+int model_check_state(const ModelData *m, char *message, size_t size);
 
 #endif

@@ -7,7 +7,9 @@
  * FMU state (fmi2GetFMUstate / fmi2SetFMUstate / serialization) is a copy of the whole
  * instance state: the model's variables and internal state (ModelData), the time, the mode
  * and whether the instance has failed. A serialized state starts with a header (magic, the
- * model GUID and the size of ModelData), checked when it is read back.
+ * model GUID and the size of ModelData), checked when it is read back; every field of a state
+ * given to fmi2SetFMUstate or read by fmi2DeSerializeFMUstate is checked before use
+ * (model_check_state: ring positions, flags, finite numbers), so a corrupt state is fmi2Error.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -264,7 +266,7 @@ FMI2_Export fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[
 static fmi2Status no_variables(fmi2Component c, const char *call, size_t nvr) {
     if (c == NULL) return fmi2Error;
     if (nvr == 0) return fmi2OK;
-    return refuse((Slave *)c, call, "this FMU has Real variables only");
+    return refuse((Slave *)c, call, "this FMU has no variables of this type");
 }
 
 FMI2_Export fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -274,12 +276,42 @@ FMI2_Export fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference 
     return no_variables(c, "fmi2GetInteger", nvr);
 }
 
+#if N_BOOLEANS > 0
+/* Boolean variables are fixed parameters, value references BOOLEAN_VR0 .. + N_BOOLEANS - 1 */
+static fmi2Status check_boolean_vrs(const Slave *slave, const char *call,
+                                    const fmi2ValueReference vr[], size_t nvr,
+                                    const void *value) {
+    size_t i;
+    char message[MESSAGE_SIZE];
+    if (nvr > 0 && (vr == NULL || value == NULL)) return refuse(slave, call, "vr or value is NULL");
+    for (i = 0; i < nvr; i++) {
+        if (vr[i] < BOOLEAN_VR0 || vr[i] >= BOOLEAN_VR0 + N_BOOLEANS) {
+            snprintf(message, sizeof message,
+                     "value reference %u is not a Boolean of this FMU (%d .. %d)", vr[i],
+                     BOOLEAN_VR0, BOOLEAN_VR0 + N_BOOLEANS - 1);
+            return refuse(slave, call, message);
+        }
+    }
+    return fmi2OK;
+}
+
+FMI2_Export fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                      fmi2Boolean value[]) {
+    Slave *slave = (Slave *)c;
+    size_t i;
+    if (slave == NULL) return fmi2Error;
+    if (check_boolean_vrs(slave, "fmi2GetBoolean", vr, nvr, value) != fmi2OK) return fmi2Error;
+    for (i = 0; i < nvr; i++) value[i] = slave->s.data.b[vr[i] - BOOLEAN_VR0] ? fmi2True : fmi2False;
+    return fmi2OK;
+}
+#else
 FMI2_Export fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                       fmi2Boolean value[]) {
     (void)vr;
     (void)value;
     return no_variables(c, "fmi2GetBoolean", nvr);
 }
+#endif
 
 FMI2_Export fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                      fmi2String value[]) {
@@ -295,12 +327,28 @@ FMI2_Export fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference 
     return no_variables(c, "fmi2SetInteger", nvr);
 }
 
+#if N_BOOLEANS > 0
+FMI2_Export fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                      const fmi2Boolean value[]) {
+    Slave *slave = (Slave *)c;
+    size_t i;
+    if (!usable(slave, "fmi2SetBoolean")) return fmi2Error;
+    if (check_boolean_vrs(slave, "fmi2SetBoolean", vr, nvr, value) != fmi2OK) return fmi2Error;
+    if (nvr > 0 && slave->s.mode == MODE_STEP)
+        return refuse(slave, "fmi2SetBoolean",
+                      "Boolean variables are fixed parameters: set them before "
+                      "fmi2ExitInitializationMode");
+    for (i = 0; i < nvr; i++) slave->s.data.b[vr[i] - BOOLEAN_VR0] = value[i] ? 1 : 0;
+    return fmi2OK;
+}
+#else
 FMI2_Export fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                       const fmi2Boolean value[]) {
     (void)vr;
     (void)value;
     return no_variables(c, "fmi2SetBoolean", nvr);
 }
+#endif
 
 FMI2_Export fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                      const fmi2String value[]) {
@@ -323,10 +371,31 @@ FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) 
     return fmi2OK;
 }
 
+/* every field of a state must be one this FMU can be in before it is used (a state comes
+ * from the host's memory or from bytes) */
+static fmi2Status check_state(const Slave *slave, const char *call, const SlaveState *state) {
+    char message[MESSAGE_SIZE], detail[MESSAGE_SIZE];
+    if (state->mode < MODE_INSTANTIATED || state->mode > MODE_TERMINATED)
+        snprintf(detail, sizeof detail, "mode %d is not one of 0 .. %d", state->mode,
+                 MODE_TERMINATED);
+    else if (state->failed != 0 && state->failed != 1)
+        snprintf(detail, sizeof detail, "failed flag %d is not 0 or 1", state->failed);
+    else if (!isfinite(state->time))
+        snprintf(detail, sizeof detail, "time %g s is not finite", state->time);
+    else if (model_check_state(&state->data, detail, sizeof detail) != 0)
+        ;
+    else
+        return fmi2OK;
+    snprintf(message, sizeof message, "not a state of this FMU (%s): refused", detail);
+    return refuse(slave, call, message);
+}
+
 FMI2_Export fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     Slave *slave = (Slave *)c;
     if (slave == NULL) return fmi2Error;
     if (FMUstate == NULL) return refuse(slave, "fmi2SetFMUstate", "FMUstate is NULL");
+    if (check_state(slave, "fmi2SetFMUstate", (const SlaveState *)FMUstate) != fmi2OK)
+        return fmi2Error;
     slave->s = *(const SlaveState *)FMUstate;
     return fmi2OK;
 }
@@ -387,9 +456,14 @@ FMI2_Export fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte s
     if (memcmp(&header, &expected, sizeof header) != 0)
         return refuse(slave, "fmi2DeSerializeFMUstate",
                       "the bytes are not a state of this FMU build (magic, GUID or size differ)");
-    copy = (SlaveState *)(*FMUstate != NULL ? *FMUstate : malloc(sizeof(SlaveState)));
-    if (copy == NULL) return fail(slave, "fmi2DeSerializeFMUstate", "out of memory");
-    memcpy(copy, serializedState + sizeof header, sizeof(SlaveState));
+    {
+        SlaveState read;
+        memcpy(&read, serializedState + sizeof header, sizeof(SlaveState));
+        if (check_state(slave, "fmi2DeSerializeFMUstate", &read) != fmi2OK) return fmi2Error;
+        copy = (SlaveState *)(*FMUstate != NULL ? *FMUstate : malloc(sizeof(SlaveState)));
+        if (copy == NULL) return fail(slave, "fmi2DeSerializeFMUstate", "out of memory");
+        *copy = read;
+    }
     *FMUstate = copy;
     return fmi2OK;
 }

@@ -54,7 +54,32 @@ int model_initialize(ModelData *m, char *message, size_t size) {
         snprintf(message, size, "k=%g N m/rad is not allowed: need k >= 0", r[VR_K]);
         return 1;
     }
+    if (!(isfinite(r[VR_Q_INF]) && r[VR_Q_INF] >= 0.0)) {
+        snprintf(message, size, "q_inf=%g Pa is not allowed: need a finite q_inf >= 0",
+                 r[VR_Q_INF]);
+        return 1;
+    }
+    if (!(isfinite(r[VR_C_REF]) && r[VR_C_REF] > 0.0)) {
+        snprintf(message, size, "c_ref=%g m is not allowed: need a finite c_ref > 0", r[VR_C_REF]);
+        return 1;
+    }
+    if (!(isfinite(r[VR_DELTA_START]) && isfinite(r[VR_DELTA_DOT_START]))) {
+        snprintf(message, size,
+                 "delta_start=%g rad, delta_dot_start=%g rad/s are not allowed: need finite "
+                 "values", r[VR_DELTA_START], r[VR_DELTA_DOT_START]);
+        return 1;
+    }
     model_update(m, 1);
+    return 0;
+}
+
+int model_check_state(const ModelData *m, char *message, size_t size) {
+    int vr;
+    for (vr = 0; vr < N_REALS; vr++)
+        if (model_causality[vr] != CAUSALITY_INPUT && !isfinite(m->r[vr])) {
+            snprintf(message, size, "variable %d = %g is not finite", vr, m->r[vr]);
+            return 1;
+        }
     return 0;
 }
 

@@ -16,9 +16,11 @@
  * and population standard deviation of the last sample. At initialization the outputs are
  * those of sample 0 for delta(t_0), with the delay lines started at rest (input history
  * delta(t_0) held, each member's output history its steady NFM output for it).
- * When the model file records the training range (attribute training_delta_max, rad) the
- * first step that ends with |delta| above it returns fmi2Warning with a message, once, as
- * the pythonfmu ROM FMU does.
+ * When the model file records the training range (attribute training_delta_max, rad), a
+ * |delta| above it is refused (fmi2Error with a message, at initialization or at the step)
+ * unless the Boolean parameter allow_extrapolation (value reference BOOLEAN_VR0) is true; then
+ * the first step with |delta| above it returns fmi2Warning with a message, once: as the
+ * pythonfmu ROM FMU does.
  */
 #include <math.h>
 #include <stdio.h>
@@ -215,17 +217,61 @@ void model_update(ModelData *m, int initializing) {
     }
 }
 
-static int check_input(const ModelData *m, char *message, size_t size) {
+/* the input for the coming samples (`when`: "at initialization", "at t=... s") */
+static int check_input(const ModelData *m, const char *when, char *message, size_t size) {
     if (!isfinite(m->r[VR_DELTA])) {
         snprintf(message, size, "input delta = %g rad is not finite: give a finite deflection",
                  m->r[VR_DELTA]);
         return 1;
     }
+    if (ROM_DELTA_MAX > 0.0 && !m->b[0] && fabs(m->r[VR_DELTA]) > ROM_DELTA_MAX) {
+        snprintf(message, size,
+                 "delta=%.4g rad %s is outside the training range |delta| <= %.4g rad of "
+                 "this ROM: refused (set the parameter allow_extrapolation=true to let the ROM "
+                 "extrapolate)",
+                 m->r[VR_DELTA], when, ROM_DELTA_MAX);
+        return 1;
+    }
+    return 0;
+}
+
+int model_check_state(const ModelData *m, char *message, size_t size) {
+    int i, j;
+    if (m->pos[0] < 0 || m->pos[0] > ROM_M) {
+        snprintf(message, size, "input ring position %lld is not in 0 .. %d", m->pos[0], ROM_M);
+        return 1;
+    }
+    if (m->pos[1] < 0 || m->pos[1] > (ROM_N > 0 ? ROM_N - 1 : 0)) {
+        snprintf(message, size, "output ring position %lld is not in 0 .. %d", m->pos[1],
+                 ROM_N > 0 ? ROM_N - 1 : 0);
+        return 1;
+    }
+    if ((m->pos[2] != 0 && m->pos[2] != 1) || (m->warned != 0 && m->warned != 1) ||
+        (m->b[0] != 0 && m->b[0] != 1)) {
+        snprintf(message, size, "a flag (started %lld, warned %d, allow_extrapolation %d) is not "
+                 "0 or 1", m->pos[2], m->warned, m->b[0]);
+        return 1;
+    }
+    if (m->n_steps < 0) {
+        snprintf(message, size, "sample count %lld is negative", m->n_steps);
+        return 1;
+    }
+    for (i = 0; i < 2 * (ROM_M + 1); i++)
+        if (!isfinite(m->ubuf[i])) {
+            snprintf(message, size, "input delay line entry %d is not finite", i);
+            return 1;
+        }
+    for (j = 0; j < ROM_J; j++)
+        for (i = 0; i < 2 * ROM_N; i++)
+            if (!isfinite(m->ybuf[j][i])) {
+                snprintf(message, size, "output delay line %d entry %d is not finite", j, i);
+                return 1;
+            }
     return 0;
 }
 
 int model_initialize(ModelData *m, char *message, size_t size) {
-    if (check_input(m, message, size)) return 1;
+    if (check_input(m, "at initialization", message, size)) return 1;
     m->pos[2] = 0;
     m->n_steps = 0;
     ensemble_step(m, m->r[VR_DELTA], &m->r[VR_C_MH], &m->r[VR_C_MH_STD]);
@@ -235,6 +281,7 @@ int model_initialize(ModelData *m, char *message, size_t size) {
 
 int model_do_step(ModelData *m, double t, double h, char *message, size_t size) {
     const double n_real = floor(h / ROM_SAMPLE_TIME + 0.5);
+    char when[64];
     long n, k;
     if (n_real < 1.0 || n_real > 1e15 ||
         fabs(n_real * ROM_SAMPLE_TIME - h) > 1e-9 * fmax(fabs(n_real * ROM_SAMPLE_TIME), fabs(h))) {
@@ -244,11 +291,12 @@ int model_do_step(ModelData *m, double t, double h, char *message, size_t size) 
                  h, ROM_SAMPLE_TIME, ROM_SAMPLE_TIME);
         return MODEL_ERROR;
     }
-    if (check_input(m, message, size)) return MODEL_ERROR;
+    snprintf(when, sizeof when, "at t=%.6g s", t);
+    if (check_input(m, when, message, size)) return MODEL_ERROR;
     n = (long)n_real;
     for (k = 0; k < n; k++) ensemble_step(m, m->r[VR_DELTA], &m->r[VR_C_MH], &m->r[VR_C_MH_STD]);
     m->n_steps += n;
-    /* the ROM does not extrapolate: one warning when delta leaves the training range */
+    /* extrapolation allowed: one warning when delta leaves the training range */
     if (ROM_DELTA_MAX > 0.0 && !m->warned && fabs(m->r[VR_DELTA]) > ROM_DELTA_MAX) {
         m->warned = 1;
         snprintf(message, size,
