@@ -101,3 +101,44 @@ def test_loop_fmu_limits_are_errors(loop, tmp_path) -> None:
 
     with pytest.raises(FMICallException, match="fmi2DoStep failed with status 3"):  # 0.7 T_s
         simulate_fmu(str(buzz), stop_time=0.01, output_interval=0.7 * DT)
+
+
+def test_loop_fmu_declares_what_it_ships(loop) -> None:
+    import zipfile
+
+    from fmpy import read_model_description
+
+    buzz, _, _ = loop
+    md = read_model_description(str(buzz))
+    identifier = md.coSimulation.modelIdentifier
+    assert identifier not in ("", "container_fmu")
+    assert md.generationDateAndTime
+    with zipfile.ZipFile(buzz) as z:
+        names = z.namelist()
+    binaries = sorted(n for n in names if n.startswith("binaries/") and not n.endswith("/"))
+    assert binaries == [f"binaries/linux64/{identifier}.so"]
+    assert not [n for n in names if "/" not in n and n.endswith(".zip")]  # no stray archive
+
+
+def test_the_loop_stops_with_an_error_at_the_roms_training_range(loop, tmp_path) -> None:
+    import h5py
+    from fmpy import simulate_fmu
+    from fmpy.fmi1 import FMICallException
+
+    _, _, folder = loop
+    ranged = tmp_path / "ranged.h5"
+    ranged.write_bytes((folder / "rom.h5").read_bytes())
+    with h5py.File(ranged, "r+") as f:
+        f.attrs["training_delta_max"] = math.radians(4.1)
+    buzz = build_loop_fmu(tmp_path / "buzz.fmu", rom=ranged, delta_start=4.0)
+    kick = {"delta_dot_start": 2.0}  # rad/s: from 4 deg beyond 4.1 deg in two steps
+    messages = []
+
+    def logger(component, instance, status, category, message) -> None:
+        messages.append(message.decode())
+
+    with pytest.raises(FMICallException, match="fmi2DoStep failed with status 3"):
+        simulate_fmu(
+            str(buzz), stop_time=0.5, output_interval=DT, start_values=kick, logger=logger
+        )
+    assert any("outside the training range" in m for m in messages), messages

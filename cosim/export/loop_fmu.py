@@ -4,7 +4,7 @@
     # fmpy simulate buzz.fmu --stop-time 0.5
 
 The loop FMU is fmpy's container FMU (`fmpy.container_fmu`, fmpy >= 0.3.26): a prebuilt native
-master (``binaries/linux64/container_fmu.so`` for linux64, plus darwin64 and win64 binaries) that
+master (fmpy's ``container_fmu`` binary, shipped as ``binaries/linux64/BuzzsimLoop.so``) that
 runs the FMUs packed in its ``resources/`` by the ``resources/container.json`` it is given.
 Both members are native C FMUs (`cosim.export.native_rom`, `cosim.export.native_hinge`), so the
 loop FMU runs wherever its binaries run, with no Python.
@@ -30,9 +30,11 @@ Limits (of the container FMU, state them to users):
 * explicit (Jacobi) coupling inside: a coupling error of first order in T_s, the same as
   our master's Jacobi run;
 * the CFD aerodynamics cannot go in (it needs Python): ``aero`` must be "rom";
-* platforms: the container ships binaries for linux64, darwin64 and win64, but the member FMUs
-  are compiled here (linux64 only), so the loop FMU runs on x86-64 Linux; for another platform
-  build the members there from their ``sources/`` (or run ``buzzsim fmu build loop`` there).
+* platforms: the member FMUs are compiled here (linux64 only), so the loop FMU ships and
+  declares the linux64 container binary only (fmpy also has darwin64 and win64 ones); for
+  another platform run ``buzzsim fmu build loop`` there;
+* the ROM inside refuses a |delta| beyond its training range (fmi2Error, as ``buzzsim
+  cosim`` stops there): the loop FMU then fails its step with that message.
 """
 
 from __future__ import annotations
@@ -43,8 +45,10 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from cosim.export.native_build import NativeBuildError, content_guid
+from cosim.export.native_build import PLATFORM, NativeBuildError, content_guid
 from solver.errors import ConfigError
+
+MODEL_IDENTIFIER = "BuzzsimLoop"
 
 #: loop parameter -> hinge parameter (same name), unit, description
 LOOP_PARAMETERS = {
@@ -250,16 +254,35 @@ def build_loop_fmu(
 
 
 def _finish_container(fmu: Path, sample_time: float) -> None:
-    """Fix resources/container.json and add documentation/index.html (limits).
+    """What fmpy 0.3.32's container FMU needs after packing, and documentation/index.html.
 
-    fmpy 0.3.32 writes the connections' variableType as the FMI 2 type name ("Real") where its
-    container binary expects the FMI 3 name ("Float64", as it writes for the variables): the
-    container then fails to instantiate. The connections are rewritten with "Float64".
+    * the connections' variableType is written as the FMI 2 type name ("Real") where the
+      container binary expects the FMI 3 name ("Float64", as written for the variables): the
+      container then fails to instantiate; they are rewritten with "Float64";
+    * the binary is renamed from the generic ``container_fmu`` to `MODEL_IDENTIFIER`, the
+      modelDescription gets that modelIdentifier and a generationDateAndTime;
+    * only the linux64 binary is kept (the members are linux64 only, so the darwin64 and win64
+      container binaries could not run them), and the ``Container.zip`` that fmpy's packing
+      leaves at the root (a partial copy of the archive itself) is dropped.
     """
+    import datetime as dt
     import json
+    from xml.etree import ElementTree as ET
 
     with zipfile.ZipFile(fmu) as z:
         entries = {info.filename: z.read(info) for info in z.infolist()}
+    binary = entries.pop(f"binaries/{PLATFORM}/container_fmu.so")
+    entries = {
+        name: data
+        for name, data in entries.items()
+        if name != "Container.zip" and not (name.startswith("binaries/") and name != "binaries/")
+    }
+    entries[f"binaries/{PLATFORM}/{MODEL_IDENTIFIER}.so"] = binary
+    root = ET.fromstring(entries["modelDescription.xml"])
+    root.find("CoSimulation").set("modelIdentifier", MODEL_IDENTIFIER)
+    now = dt.datetime.now(dt.timezone.utc)
+    root.set("generationDateAndTime", now.strftime("%Y-%m-%dT%H:%M:%SZ"))
+    entries["modelDescription.xml"] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
     config = json.loads(entries["resources/container.json"])
     for connection in config["connections"]:
         if connection["variableType"] == "Real":
