@@ -191,3 +191,34 @@ def test_bad_configurations_are_clear_errors(cases, tmp_path) -> None:
     (tmp_path / "rom.h5").write_bytes((config.parent / "rom.h5").read_bytes())
     with pytest.raises(ConfigError, match="q_infinity"):
         export_ssp(bad, tmp_path / "x.ssp")
+
+
+def test_the_step_is_in_the_osp_annotation_and_no_local_path_is_recorded(cases) -> None:
+    import json
+    from xml.etree import ElementTree as ET
+
+    from cosim.coupling.ssp_export import NS, OSP_NS
+
+    config, ssp = cases["rom"]
+    with zipfile.ZipFile(ssp) as z:
+        root = ET.fromstring(z.read("SystemStructure.ssd"))
+        record = json.loads(z.read("resources/buzzsim_config.json"))
+    experiment = root.find(f"{{{NS['ssd']}}}DefaultExperiment")
+    annotation = experiment.find(f"{{{NS['ssd']}}}Annotations/{{{NS['ssc']}}}Annotation")
+    assert annotation.get("type") == "com.opensimulationplatform"
+    fixed = annotation.find(f"{{{OSP_NS}}}Algorithm/{{{OSP_NS}}}FixedStepAlgorithm")
+    assert float(fixed.get("baseStepSize")) == load_config(config).options.step
+    # libcosim reads the element names with the literal osp: prefix
+    with zipfile.ZipFile(ssp) as z:
+        assert b"<osp:FixedStepAlgorithm" in z.read("SystemStructure.ssd")
+    assert record == {"config": config.name, "native": True}
+
+
+def test_the_buzz_example_uses_the_clis_q_inf() -> None:
+    from pathlib import Path
+
+    from solver.freestream import FreeStream
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "buzz_rom.toml"
+    hinge = next(e for e in load_config(example).fmus if e.name == "hinge")
+    assert hinge.parameters["q_inf"] == FreeStream(mach=0.82).q_inf  # buzzsim cosim --mach 0.82

@@ -3,8 +3,10 @@
     export_ssp("examples/buzz_rom.toml", "buzz.ssp")      # buzzsim cosim export CONFIG -o buzz.ssp
 
 The package (a zip) holds ``SystemStructure.ssd`` (one system: a component per FMU with its
-connectors, the connections, the DefaultExperiment and a buzzsim annotation with the
-communication step and coupling scheme), ``resources/<name>.fmu`` and, for every FMU with
+connectors, the connections, the DefaultExperiment with the OSP annotation of the step that
+libcosim and ecos read, ``osp:FixedStepAlgorithm baseStepSize``, and a buzzsim annotation with
+the communication step and coupling scheme), ``resources/<name>.fmu``,
+``resources/buzzsim_config.json`` (the TOML file's name, native or not) and, for every FMU with
 parameters, ``resources/<name>.ssv`` (SSP parameter values, bound to the component). The SSD
 and every .ssv are validated against the SSP 1.0 schemas shipped with fmpy.
 
@@ -42,11 +44,14 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
 }
 BUZZSIM_NS = "https://buzzsim.invalid/ssp/experiment"
+#: the annotation libcosim and ecos read for their fixed-step algorithm (libcosim matches the
+#: element names with this prefix)
+OSP_NS = "http://opensimulationplatform.com/SSP/OSPAnnotations"
 FMU_KINDS = {"input": "input", "output": "output", "parameter": "parameter"}
 #: config resource key -> name inside a pythonfmu FMU's resources/ (cosim.coupling.config)
 RESOURCE_NAMES = {"model": "rom_model.h5", "table": "table.csv"}
 
-for _prefix, _uri in NS.items():
+for _prefix, _uri in {**NS, "osp": OSP_NS}.items():
     ET.register_namespace(_prefix, _uri)
 
 
@@ -108,6 +113,10 @@ def _parameter_set(name: str, parameters: dict, variables: dict) -> bytes:
         p = ET.SubElement(params, _q("ssv", "Parameter"), name=key)
         if var.type == "String":
             ET.SubElement(p, _q("ssv", "String"), value=str(value))
+        elif var.type == "Boolean":
+            ET.SubElement(p, _q("ssv", "Boolean"), value="true" if value else "false")
+        elif var.type == "Integer":
+            ET.SubElement(p, _q("ssv", "Integer"), value=str(int(value)))
         else:
             attrs = {"value": repr(float(value))}
             if var.unit:
@@ -155,8 +164,8 @@ def system_structure(config, descriptions: dict, parameter_files: dict[str, str]
                 attrs = {"unit": v.unit} if v.unit else {}
                 ET.SubElement(node, _q("ssc", "Real"), attrs)
                 used_units |= {v.unit} if v.unit else set()
-            elif v.type == "String":
-                ET.SubElement(node, _q("ssc", "String"))
+            elif v.type in ("String", "Boolean", "Integer"):
+                ET.SubElement(node, _q("ssc", v.type))
         if entry.name in parameter_files:
             bindings = ET.SubElement(comp, _q("ssd", "ParameterBindings"))
             ET.SubElement(
@@ -184,11 +193,21 @@ def system_structure(config, descriptions: dict, parameter_files: dict[str, str]
             {key: str(value) for key, value in UNITS[unit].items()},
         )
     opts = config.options
-    ET.SubElement(
+    experiment = ET.SubElement(
         root,
         _q("ssd", "DefaultExperiment"),
         startTime=repr(float(opts.t_start)),
         stopTime=repr(float(opts.t_end)),
+    )
+    osp = ET.SubElement(
+        ET.SubElement(experiment, _q("ssd", "Annotations")),
+        _q("ssc", "Annotation"),
+        type="com.opensimulationplatform",
+    )
+    ET.SubElement(
+        ET.SubElement(osp, f"{{{OSP_NS}}}Algorithm"),
+        f"{{{OSP_NS}}}FixedStepAlgorithm",
+        baseStepSize=repr(float(opts.step)),
     )
     annotations = ET.SubElement(root, _q("ssd", "Annotations"))
     note = ET.SubElement(annotations, _q("ssc", "Annotation"), type="org.buzzsim.experiment")
@@ -265,7 +284,7 @@ def export_ssp(
                 z.writestr(files[name], data)
             z.writestr(
                 "resources/buzzsim_config.json",
-                json.dumps({"config": str(cfg.source), "native": native}, indent=1),
+                json.dumps({"config": cfg.source.name if cfg.source else None, "native": native}),
             )
         read_ssd(str(part), validate=True)  # fmpy reads it back
         shutil.move(part, output)
