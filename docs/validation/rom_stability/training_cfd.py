@@ -10,6 +10,8 @@ coarse grid, dt 5e-4 s), every signal about the free-aileron equilibrium delta_0
 * ``chirp``: four linear chirps in k from 0.2 to 1.0 (phase continuous), each
   ``n / 4`` steps, amplitudes 0.5, 1, 3, 6 deg (the amplitude ramped linearly between them over
   the first 10 % of each chirp, so delta is continuous);
+* ``chirp6``: the same with six chirps of amplitudes 0.5, 1, 2, 3, 4, 6 deg (run with
+  ``--steps 6000``: 1000 steps per chirp, as ``chirp`` at 4000);
 * ``aprbs_chirp``: the sum of an APRBS of levels +-2 deg (holds 26..206) and a chirp of 2 deg
   in k 0.2..1.0 repeated four times.
 
@@ -40,6 +42,7 @@ BASE = {"airfoil": "naca651213", "mach": 0.82, "alpha_deg": -1.0, "grid": "coars
 START_HOLD = 60
 HOLDS = (26, 206)
 U_INF, DT = 270.0, 5e-4
+CHIRP_AMPLITUDES = {"chirp": (0.5, 1.0, 3.0, 6.0), "chirp6": (0.5, 1.0, 2.0, 3.0, 4.0, 6.0)}
 
 
 def _rate_limited(levels_deg: np.ndarray, max_rate_deg: float) -> np.ndarray:
@@ -66,22 +69,22 @@ def signal(name: str, n_steps: int, seed: int = 19) -> np.ndarray:
     n = n_steps + 1 - START_HOLD
     if name == "aprbs_d0":
         body = _rate_limited(aprbs(n, -6.0, 6.0, *HOLDS, seed=seed), 1.0)
-    elif name == "chirp":
-        quarter = n // 4
-        amps = [0.5, 1.0, 3.0, 6.0]
+    elif name in CHIRP_AMPLITUDES:
+        amps = CHIRP_AMPLITUDES[name]
+        part = n // len(amps)
         env = np.empty(n)
         for j, a in enumerate(amps):
-            stop = n if j == 3 else (j + 1) * quarter
-            env[j * quarter : stop] = a
-            ramp = quarter // 10
+            stop = n if j == len(amps) - 1 else (j + 1) * part
+            env[j * part : stop] = a
+            ramp = part // 10
             if j:
-                env[j * quarter : j * quarter + ramp] = np.linspace(amps[j - 1], a, ramp)
-        body = env * _chirp(n, 0.2, 1.0, 4)
+                env[j * part : j * part + ramp] = np.linspace(amps[j - 1], a, ramp)
+        body = env * _chirp(n, 0.2, 1.0, len(amps))
     elif name == "aprbs_chirp":
         steps = _rate_limited(aprbs(n, -2.0, 2.0, *HOLDS, seed=seed), 1.0)
         body = steps + 2.0 * _chirp(n, 0.2, 1.0, 4)
     else:
-        raise SystemExit(f"unknown signal {name!r}: aprbs_d0, chirp, aprbs_chirp")
+        raise SystemExit(f"unknown signal {name!r}: aprbs_d0, chirp, chirp6, aprbs_chirp")
     return np.concatenate((np.zeros(START_HOLD), body))
 
 
