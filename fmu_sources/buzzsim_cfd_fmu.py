@@ -16,12 +16,15 @@ The FMU state is the stepper's full state (flow field, BDF2 time levels, mesh hi
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
+from buzzsim_requirement import require_buzzsim
 from pythonfmu.default_experiment import DefaultExperiment
 
-from fmu_sources.slave_base import BuzzSlave, steps_in
-from solver.stepper import CfdConfig, CfdStepper
+with require_buzzsim():
+    from fmu_sources.slave_base import BuzzSlave, steps_in
+    from solver.stepper import CfdConfig, CfdStepper
 
 WITH_FRICTION = ": pressure only for euler, pressure + skin friction for rans-sa"
 
@@ -42,11 +45,11 @@ class BuzzsimCfd(BuzzSlave):
         self.add_string_parameter("grid", "coarse", "grid level: coarse, medium, fine")
         self.add_string_parameter("limiter", "van_albada", "MUSCL limiter")
         self.add_parameter("mach", 0.82, "1", "free-stream Mach number")
-        self.add_parameter("alpha_deg", -1.0, "deg", "angle of attack")
+        self.add_parameter("alpha", math.radians(-1.0), "rad", "angle of attack")
         self.add_parameter("dt", 5e-4, "s", "physical time step (the FMU's sample time)")
         self.add_parameter("u_inf", 270.0, "m/s", "free-stream speed")
         self.add_parameter("reynolds", 20.7e6, "1", "Reynolds number on c_ref")
-        self.add_parameter("subiter_max", 30.0, "1", "dual-time sub-iterations per step")
+        self.add_integer_parameter("subiter_max", 30, "dual-time sub-iterations per step")
         self.add_input("delta", 0.0, "rad", "aileron deflection reached at the end of the step")
         self.add_output(
             "C_MH", "1", "hinge moment coefficient about x/c = 0.75 (aileron surface pressure)"
@@ -67,7 +70,7 @@ class BuzzsimCfd(BuzzSlave):
             grid=self.grid,
             limiter=self.limiter,
             mach=self.mach,
-            alpha_deg=self.alpha_deg,
+            alpha_deg=math.degrees(self.alpha),
             dt=self.dt,
             u_inf=self.u_inf,
             reynolds=self.reynolds,

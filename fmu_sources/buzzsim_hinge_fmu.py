@@ -10,13 +10,16 @@ of the step and M_H = C_MH q_inf c_ref^2 of the current input (direct feedthroug
 from __future__ import annotations
 
 import math
+from types import MappingProxyType
 
+from buzzsim_requirement import require_buzzsim
 from pythonfmu import Fmi2Causality, Fmi2Variability
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Initial
 
-from cosim.coupling.hinge_dynamics import check_hinge_parameters, hinge_step
-from fmu_sources.slave_base import BuzzSlave, SiReal
+with require_buzzsim():
+    from cosim.coupling.hinge_dynamics import check_hinge_parameters, hinge_step
+    from fmu_sources.slave_base import BuzzSlave, SiReal
 
 
 class BuzzsimHinge(BuzzSlave):
@@ -24,6 +27,7 @@ class BuzzsimHinge(BuzzSlave):
 
     description = "buzzsim rigid aileron hinge dynamics I_H delta'' + k delta = C_MH q c^2 (eq. 4)"
     default_experiment = DefaultExperiment(start_time=0.0, stop_time=0.5, step_size=5e-4)
+    feedthrough = MappingProxyType({"M_H": ("C_MH",)})
 
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)

@@ -12,9 +12,11 @@ step is the coefficient there.
 
 from __future__ import annotations
 
+from buzzsim_requirement import require_buzzsim
 from pythonfmu.default_experiment import DefaultExperiment
 
-from fmu_sources.slave_base import BuzzSlave
+with require_buzzsim():
+    from fmu_sources.slave_base import BuzzSlave
 
 
 class BuzzsimLinearAero(BuzzSlave):

@@ -27,11 +27,13 @@ import math
 from pathlib import Path
 from typing import Any
 
+from buzzsim_requirement import require_buzzsim
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
-import rom
-from fmu_sources.slave_base import BuzzSlave, steps_in
+with require_buzzsim():
+    import rom
+    from fmu_sources.slave_base import BuzzSlave, steps_in
 
 MODEL_FILE = "rom_model.h5"
 

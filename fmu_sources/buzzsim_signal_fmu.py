@@ -11,11 +11,13 @@ from __future__ import annotations
 from functools import partial
 from pathlib import Path
 
+from buzzsim_requirement import require_buzzsim
 from pythonfmu.default_experiment import DefaultExperiment
 
-from cosim.coupling import signals
-from fmu_sources.slave_base import BuzzSlave
-from solver.errors import ConfigError
+with require_buzzsim():
+    from cosim.coupling import signals
+    from fmu_sources.slave_base import BuzzSlave
+    from solver.errors import ConfigError
 
 TABLE_FILE = "table.csv"
 
@@ -38,7 +40,7 @@ class BuzzsimSignal(BuzzSlave):
         self.add_parameter("delta_max", 0.1571, "rad", "highest level (aprbs)")
         self.add_parameter("hold_min", 0.005, "s", "shortest hold time (aprbs)")
         self.add_parameter("hold_max", 0.05, "s", "longest hold time (aprbs)")
-        self.add_parameter("seed", 0.0, "1", "random seed, an integer (aprbs)")
+        self.add_integer_parameter("seed", 0, "random seed (aprbs)")
         self.add_parameter("duration", 1.0, "s", "length of the drawn sequence (aprbs)")
         self.add_output("delta", "rad", "aileron deflection, > 0 trailing edge up")
         self.add_output("delta_dot", "rad/s", "aileron deflection rate")

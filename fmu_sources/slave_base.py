@@ -35,11 +35,13 @@ import pickle
 import sys
 import traceback
 from abc import abstractmethod
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from types import MappingProxyType
+from typing import Any, ClassVar
 from xml.etree.ElementTree import Element
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, String
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 
 PARAMETERS_FILE = "parameters.json"
@@ -107,7 +109,14 @@ class SiReal(Real):
 
 class BuzzSlave(Fmi2Slave):
     """Base of the buzzsim slaves: implement `initialize` and `advance`, declare variables
-    with `add_input`, `add_output`, `add_parameter`."""
+    with `add_input`, `add_output`, `add_parameter`.
+
+    `feedthrough` names, per output, the inputs it depends on directly (without a step): the
+    ModelStructure/Outputs dependencies. An output not named there has none (its inputs act
+    through the step).
+    """
+
+    feedthrough: ClassVar[Mapping[str, tuple[str, ...]]] = MappingProxyType({})
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
@@ -157,6 +166,19 @@ class BuzzSlave(Fmi2Slave):
             )
         )
 
+    def add_integer_parameter(self, name: str, default: int, description: str) -> None:
+        """An Integer parameter (a count, a seed); its start value is the build value."""
+        setattr(self, name, int(self._parameter_defaults.get(name, default)))
+        self.register_variable(
+            Integer(
+                name,
+                causality=Fmi2Causality.parameter,
+                variability=Fmi2Variability.fixed,
+                initial=Fmi2Initial.exact,
+                description=description,
+            )
+        )
+
     def add_boolean_parameter(self, name: str, default: bool, description: str) -> None:
         """A Boolean parameter (a switch); its start value is the build value."""
         setattr(self, name, bool(self._parameter_defaults.get(name, default)))
@@ -196,6 +218,17 @@ class BuzzSlave(Fmi2Slave):
                 description=description,
             )
         )
+
+    def to_xml(self, model_options: dict[str, str] = {}) -> Element:  # noqa: B006 (pythonfmu's)
+        """pythonfmu's modelDescription with the outputs' dependencies (`feedthrough`)."""
+        root = super().to_xml(model_options)
+        index = {v.name: str(i + 1) for i, v in enumerate(self.vars.values())}
+        names = {i: name for name, i in index.items()}
+        outputs = root.find("ModelStructure/Outputs")
+        for unknown in [] if outputs is None else outputs.findall("Unknown"):
+            inputs = self.feedthrough.get(names[unknown.get("index")], ())
+            unknown.set("dependencies", " ".join(index[name] for name in inputs))
+        return root
 
     # -- fast scalar access (the importer's per-step calls) -------------------------------
     def _build_real_accessors(self) -> dict[int, Any]:

@@ -15,12 +15,14 @@ from tests.fmu_state_check import assert_state_round_trip
 
 DELTA0 = math.radians(4.0)
 
+ONE_DEG = math.radians(1.0)  # rad: the FMU's alpha is SI
+
 
 @pytest.fixture(scope="module")
 def fmus(tmp_path_factory):
     folder = tmp_path_factory.mktemp("cfd")
     return (
-        build_fmu("cfd", folder / "cfd.fmu", parameters={"mach": 0.82, "alpha_deg": -1.0}),
+        build_fmu("cfd", folder / "cfd.fmu", parameters={"mach": 0.82, "alpha": -ONE_DEG}),
         build_fmu("hinge", folder / "hinge.fmu"),
     )
 

@@ -299,3 +299,23 @@ def test_fmu_build_rom_without_model_embeds_the_shipped_rom(tmp_path) -> None:
     with zipfile.ZipFile(out) as z:
         embedded = z.read("resources/rom_model.h5")
     assert embedded == default_model_path().read_bytes()
+
+
+def test_in_a_python_without_buzzsim_the_fmu_says_what_to_install(model_and_fmus) -> None:
+    import subprocess
+    import sys
+
+    _, fmu, *_ = model_and_fmus
+    # a host Python without buzzsim: its packages are blocked, fmpy and numpy are there
+    script = (
+        "import sys\n"
+        "for name in ('rom', 'fmu_sources', 'cosim', 'solver'):\n"
+        "    sys.modules[name] = None\n"
+        "from fmpy import simulate_fmu\n"
+        f"simulate_fmu({str(fmu)!r}, stop_time=0.01)\n"
+    )
+    run = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+    )
+    assert run.returncode == 1  # fmpy's exception; no crash of the host
+    assert f"{sys.executable} -m pip install buzzsim==" in run.stdout + run.stderr

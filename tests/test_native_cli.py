@@ -37,6 +37,25 @@ def test_build_rom_native_and_loop(model, tmp_path) -> None:
     assert float(starts["delta_start"]) == pytest.approx(0.0349065850398866, rel=1e-15)
 
 
+def test_build_hinge_native_has_the_options_start_values(tmp_path) -> None:
+    import math
+
+    from fmpy import read_model_description
+
+    from solver.freestream import FreeStream
+
+    out = tmp_path / "hinge_native.fmu"
+    args = ["fmu", "build", "hinge", "--native", "--delta-start", "4", "--inertia", "0.6"]
+    done = runner.invoke(app, [*args, "--mach", "0.8", "-o", str(out)])
+    assert done.exit_code == 0, done.output
+    assert "built and validated native hinge FMU" in done.output
+    md = read_model_description(str(out))
+    assert not md.coSimulation.needsExecutionTool
+    starts = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter"}
+    assert starts["delta_start"] == math.radians(4.0) and starts["I_H"] == 0.6
+    assert starts["q_inf"] == FreeStream(mach=0.8).q_inf
+
+
 def test_cosim_export_writes_an_ssp(model, tmp_path) -> None:
     config = tmp_path / "loop.toml"
     config.write_text(

@@ -19,6 +19,7 @@ range (the steps up to there are written); 2 bad input (nothing run); 3 complete
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -178,7 +179,7 @@ def cosim(
                 "model": cfd_model,
                 "airfoil": cfd_airfoil,
                 "mach": mach,
-                "alpha_deg": alpha,
+                "alpha": math.radians(alpha),  # rad: the CFD FMU's interface is SI
                 "grid": cfd_grid,
                 "limiter": cfd_limiter,
                 "subiter_max": float(cfd_subiter),

@@ -1,6 +1,7 @@
 """`buzzsim fmu`: build and validate the FMI 2.0 co-simulation FMUs.
 
     buzzsim fmu build hinge -o hinge.fmu --inertia 0.554 --delta-start 4 --mach 0.82
+    buzzsim fmu build hinge -o hinge_native.fmu --delta-start 4 --native
     buzzsim fmu build signal -o signal.fmu --kind harmonic --amplitude 2 --frequency 20
     buzzsim fmu build rom --model rom.h5 -o rom.fmu
     buzzsim fmu build rom --model rom.h5 --native -o rom_native.fmu
@@ -57,22 +58,28 @@ def build_hinge(
     stiffness: float = typer.Option(0.0, help="k, N m/rad per m of span (buzz: 0)."),
     delta_start: float = typer.Option(0.0, help="Initial deflection, deg (> 0 TE up)."),
     mach: float = typer.Option(0.82, help="Mach number: q_inf = FreeStream(mach).q_inf."),
+    native: bool = typer.Option(False, "--native", help="Plain C FMU, no Python at run time."),
+    compiler: str | None = typer.Option(
+        None, help="C compiler for --native ($CC, else gcc, else cc)."
+    ),
 ) -> None:
     """Hinge dynamics I_H delta'' + k delta = C_MH q_inf c_ref^2 (eq. 4), exact per step."""
     from solver.freestream import FreeStream
 
     fs = FreeStream(mach=mach)
-    _build(
-        "hinge",
-        output,
-        {
-            "I_H": inertia,
-            "k": stiffness,
-            "delta_start": math.radians(delta_start),
-            "q_inf": fs.q_inf,
-            "c_ref": fs.c_ref,
-        },
-    )
+    parameters = {
+        "I_H": inertia,
+        "k": stiffness,
+        "delta_start": math.radians(delta_start),
+        "q_inf": fs.q_inf,
+        "c_ref": fs.c_ref,
+    }
+    if native:  # cosim/cli/native_cli.py
+        from cosim.cli.native_cli import build_native_hinge
+
+        build_native_hinge(parameters, output, compiler)
+        return
+    _build("hinge", output, parameters)
 
 
 @build_app.command("signal")
@@ -103,7 +110,7 @@ def build_signal(
         "delta_max": rad(delta_max),
         "hold_min": hold_min,
         "hold_max": hold_max,
-        "seed": float(seed),
+        "seed": seed,
         "duration": duration,
     }
     if kind == "table" and table is None:
@@ -168,11 +175,11 @@ def build_cfd(
             "model": model,
             "airfoil": airfoil,
             "mach": mach,
-            "alpha_deg": alpha,
+            "alpha": math.radians(alpha),
             "grid": grid,
             "dt": dt,
             "limiter": limiter,
-            "subiter_max": float(subiter_max),
+            "subiter_max": subiter_max,
         },
     )
 

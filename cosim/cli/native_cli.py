@@ -1,10 +1,12 @@
 """CLI commands of the native FMUs, the loop FMU and the SSP export, registered by
-`cosim/cli/fmu_cli.py` (``buzzsim fmu build rom --native``, ``buzzsim fmu build loop``) and
+`cosim/cli/fmu_cli.py` (``buzzsim fmu build rom --native``, ``buzzsim fmu build hinge
+--native``, ``buzzsim fmu build loop``) and
 `cosim/cli/cosim_cli.py` (``buzzsim cosim export``). Each maps its options 1:1 onto the keyword
 arguments of `cosim.export.native_rom.build_native_rom_fmu`, `cosim.export.loop_fmu.build_loop_fmu`
 and `cosim.coupling.ssp_export.export_ssp`.
 
     buzzsim fmu build rom --model rom.h5 --native -o rom_native.fmu
+    buzzsim fmu build hinge --delta-start 4 --native -o hinge_native.fmu
     buzzsim fmu build loop --aero rom --rom rom.h5 --delta-start 4 -o buzz.fmu
     buzzsim cosim export examples/buzz_rom.toml -o buzz.ssp
 """
@@ -49,6 +51,16 @@ def build_native_rom(model: Path, output: Path, compiler: str | None) -> None:
     from cosim.export.native_rom import build_native_rom_fmu
 
     _run("native ROM FMU", lambda: build_native_rom_fmu(model, output, compiler=compiler))
+
+
+def build_native_hinge(parameters: dict[str, float], output: Path, compiler: str | None) -> None:
+    """`buzzsim fmu build hinge --native`: the hinge dynamics as a plain C FMU."""
+    from cosim.export.native_hinge import build_native_hinge_fmu
+
+    _run(
+        "native hinge FMU",
+        lambda: build_native_hinge_fmu(output, parameters=parameters, compiler=compiler),
+    )
 
 
 def build_loop(

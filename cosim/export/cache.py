@@ -40,6 +40,7 @@ def cached_fmu(
     for source in (
         FMU_SOURCES_DIR / FMU_SCRIPTS[kind],
         FMU_SOURCES_DIR / "slave_base.py",
+        FMU_SOURCES_DIR / fmu_build.REQUIREMENT_MODULE,
         *builders,
         TEMPLATES_DIR / pythonfmu_shim.SHIM_SOURCE,
     ):

@@ -27,8 +27,16 @@ UNITS: dict[str, dict[str, float]] = {
 }
 
 
+#: Unit name -> (display unit, factor): angles are SI (rad) at the interface and shown in deg.
+DISPLAY_UNITS: dict[str, tuple[str, float]] = {
+    "rad": ("deg", 57.29577951308232),
+    "rad/s": ("deg/s", 57.29577951308232),
+}
+
+
 def unit_definitions(used: Iterable[str]) -> ET.Element:
-    """The FMI 2.0 ``UnitDefinitions`` element of the units ``used`` (each with its BaseUnit).
+    """The FMI 2.0 ``UnitDefinitions`` element of the units ``used`` (each with its BaseUnit,
+    and its `DISPLAY_UNITS` entry as a DisplayUnit: value in it = factor * value).
 
     Raises ValueError naming the units that `UNITS` does not define.
     """
@@ -38,12 +46,22 @@ def unit_definitions(used: Iterable[str]) -> ET.Element:
         raise ValueError(f"units {unknown} have no definition: known {sorted(UNITS)}")
     units = ET.Element("UnitDefinitions")
     for name in used:
-        ET.SubElement(
-            ET.SubElement(units, "Unit", name=name),
-            "BaseUnit",
-            {key: str(value) for key, value in UNITS[name].items()},
-        )
+        unit = ET.SubElement(units, "Unit", name=name)
+        ET.SubElement(unit, "BaseUnit", {key: str(value) for key, value in UNITS[name].items()})
+        if name in DISPLAY_UNITS:
+            shown, factor = DISPLAY_UNITS[name]
+            ET.SubElement(unit, "DisplayUnit", name=shown, factor=repr(factor))
     return units
+
+
+def generation_tool() -> str:
+    """The generationTool of the FMUs buzzsim writes: the generator and buzzsim's version."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f"buzzsim {version('buzzsim')}"
+    except PackageNotFoundError:  # run from a source tree that is not installed
+        return "buzzsim (not installed)"
 
 
 def validate(fmu: str | Path) -> list[str]:

@@ -5,8 +5,10 @@
 1. pythonfmu 0.7 `FmuBuilder.build_FMU` packs `fmu_sources/<script>` with the files it needs in
    `resources/` (`parameters.json` with the start values, the ROM's HDF5 model, a signal table).
 2. `patch_model_description` adds what pythonfmu does not write: the UnitDefinitions of the
-   SI units the variables declare (SI base-unit exponents) and ModelStructure/InitialUnknowns
-   (every output is calculated at initialization).
+   SI units the variables declare (SI base-unit exponents, deg as the display unit of rad),
+   ModelStructure/InitialUnknowns (every output is calculated at initialization) and a GUID
+   that is a hash of the FMU's files (pythonfmu writes a time-based uuid1). The outputs'
+   dependencies (direct feedthrough) come from the slave (`BuzzSlave.feedthrough`).
 3. On Linux the status layer (`cosim.export.pythonfmu_shim`, compiled with the system C
    compiler) goes in front of pythonfmu's linux64 library: strict FMI statuses.
 4. `fmpy.validate_fmu` must report no problem, else `FmuBuildError` lists them.
@@ -24,7 +26,7 @@ from pathlib import Path
 from typing import Any
 from xml.etree import ElementTree as ET
 
-from cosim.export.fmi import unit_definitions, validate
+from cosim.export.fmi import DISPLAY_UNITS, generation_tool, unit_definitions, validate
 from solver.errors import ConfigError
 
 FMU_SOURCES_DIR = Path(__file__).resolve().parents[2] / "fmu_sources"
@@ -51,14 +53,36 @@ _ELEMENT_ORDER = (
 )
 
 
+#: the module the slave scripts import buzzsim through (shipped in resources/, no buzzsim import)
+REQUIREMENT_MODULE = "buzzsim_requirement.py"
+
+
+def requirement() -> str:
+    """The pip requirement of the buzzsim that builds the FMUs (``buzzsim==<version>``)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return f"buzzsim=={version('buzzsim')}"
+    except PackageNotFoundError:
+        return "buzzsim"
+
+
 class FmuBuildError(RuntimeError):
     """Building or validating an FMU failed; the message lists the problems."""
 
 
-def patch_model_description(xml_text: bytes) -> bytes:
-    """Add UnitDefinitions and ModelStructure/InitialUnknowns to a pythonfmu description."""
+def patch_model_description(xml_text: bytes, guid: str | None = None) -> bytes:
+    """Add UnitDefinitions (with display units), ModelStructure/InitialUnknowns, our
+    generationTool and, if given, the content-based `guid` to a pythonfmu description."""
     root = ET.fromstring(xml_text)
     variables = root.find("ModelVariables").findall("ScalarVariable")
+    if guid is not None:
+        root.set("guid", "{" + guid + "}")
+    root.set("generationTool", f"{generation_tool()} with {root.get('generationTool')}")
+    for v in variables:
+        real = v.find("Real")
+        if real is not None and real.get("unit") in DISPLAY_UNITS:
+            real.set("displayUnit", DISPLAY_UNITS[real.get("unit")][0])
 
     used = {r.get("unit") for v in variables if (r := v.find("Real")) is not None} - {None}
     try:
@@ -90,9 +114,19 @@ def patch_model_description(xml_text: bytes) -> bytes:
 
 
 def _rewrite_model_description(fmu: Path) -> None:
+    """Patch the description; the GUID is a hash of every other file of the FMU (script,
+    resources, binaries), so a rebuild of the same model gives the same GUID."""
+    from cosim.export.native_build import content_guid
+
     with zipfile.ZipFile(fmu) as zin:
         entries = {info.filename: zin.read(info) for info in zin.infolist()}
-    entries["modelDescription.xml"] = patch_model_description(entries["modelDescription.xml"])
+    parts = [
+        name.encode() + data for name, data in sorted(entries.items())
+        if name != "modelDescription.xml"
+    ]
+    entries["modelDescription.xml"] = patch_model_description(
+        entries["modelDescription.xml"], content_guid(*parts)
+    )
     tmp = fmu.with_suffix(".fmu.part")
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zout:
         for name, data in entries.items():
@@ -146,10 +180,13 @@ def build_fmu(
     output.parent.mkdir(parents=True, exist_ok=True)
     saved_path = list(sys.path)
     with tempfile.TemporaryDirectory(prefix="buzzsim_fmu_") as tmp:
-        files = []
+        files = [FMU_SOURCES_DIR / REQUIREMENT_MODULE]
         params = Path(tmp) / "parameters.json"
         params.write_text(json.dumps(dict(parameters or {}), indent=1, sort_keys=True))
         files.append(params)
+        needs = Path(tmp) / "requirements.txt"  # what the host's Python needs (buzzsim_requirement)
+        needs.write_text(requirement() + "\n")
+        files.append(needs)
         for name, source in (resources or {}).items():
             if not Path(source).is_file():
                 raise ConfigError(f"resource {name!r}: file {str(source)!r} does not exist")

@@ -75,6 +75,7 @@ def _container_model_description(
 ):
     """fmpy ModelDescription of the container: time (value reference 0), then the loop
     parameters and outputs, mapped onto the members' variables."""
+    import fmpy
     from fmpy.model_description import (
         BaseUnit,
         CoSimulation,
@@ -85,7 +86,7 @@ def _container_model_description(
         Unknown,
     )
 
-    from cosim.export.fmi import UNITS
+    from cosim.export.fmi import UNITS, generation_tool
 
     md = ModelDescription(
         fmiVersion="2.0",
@@ -97,7 +98,7 @@ def _container_model_description(
         ),
         author="buzzsim developers",
         license="MIT (container binary: fmpy, BSD-2-Clause)",
-        generationTool="buzzsim loop FMU (fmpy container FMU)",
+        generationTool=f"{generation_tool()} loop FMU (fmpy {fmpy.__version__} container FMU)",
         variableNamingConvention="structured",
     )
     md.coSimulation = CoSimulation(

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
-from cosim.export.fmi import unit_definitions, validate
+from cosim.export.fmi import DISPLAY_UNITS, generation_tool, unit_definitions, validate
 
 TEMPLATES_DIR = Path(__file__).resolve().parent / "native_templates"
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
@@ -63,6 +63,7 @@ class Variable:
     description: str
     start: float | None = None
     type: str = "Real"
+    depends_on: tuple[str, ...] = ()  # an output's direct feedthrough: the inputs it reads
 
 
 def fmi_headers_dir() -> Path:
@@ -163,7 +164,7 @@ def model_description(
             "description": description,
             "author": "buzzsim developers",
             "license": "MIT; FMI headers 2-clause BSD (sources/LICENSE_FMI_HEADERS.txt)",
-            "generationTool": "buzzsim native FMU generator",
+            "generationTool": f"{generation_tool()} native FMU generator",
             "variableNamingConvention": "structured",
             "numberOfEventIndicators": "0",
         },
@@ -222,14 +223,20 @@ def model_description(
             ET.SubElement(scalar, "Boolean", start="true" if v.start else "false")
             continue
         node = ET.SubElement(scalar, "Real", unit=v.unit)
+        if v.unit in DISPLAY_UNITS:
+            node.set("displayUnit", DISPLAY_UNITS[v.unit][0])
         if v.causality != "output":
             node.set("start", repr(float(v.start or 0.0)))
     structure = ET.SubElement(root, "ModelStructure")
-    outputs = [str(i + 1) for i, v in enumerate(variables) if v.causality == "output"]
-    for tag in ("Outputs", "InitialUnknowns"):
-        node = ET.SubElement(structure, tag)
-        for index in outputs:
-            ET.SubElement(node, "Unknown", index=index)
+    index = {v.name: str(i + 1) for i, v in enumerate(variables)}
+    outputs = [v for v in variables if v.causality == "output"]
+    node = ET.SubElement(structure, "Outputs")
+    for v in outputs:  # dependencies="": no direct feedthrough (the input acts in a step)
+        deps = " ".join(index[name] for name in v.depends_on)
+        ET.SubElement(node, "Unknown", index=index[v.name], dependencies=deps)
+    node = ET.SubElement(structure, "InitialUnknowns")
+    for v in outputs:  # no dependencies attribute: they depend on the parameters and inputs
+        ET.SubElement(node, "Unknown", index=index[v.name])
     ET.indent(root, space="  ")
     return ET.tostring(root, encoding="UTF-8", xml_declaration=True)
 

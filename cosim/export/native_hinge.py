@@ -42,7 +42,13 @@ SIGNALS = (
     Variable("C_MH", "input", "1", "hinge moment coefficient, held over the step", 0.0),
     Variable("delta", "output", "rad", "aileron deflection, > 0 trailing edge up"),
     Variable("delta_dot", "output", "rad/s", "aileron deflection rate"),
-    Variable("M_H", "output", "N.m/m", "hinge moment C_MH q_inf c_ref^2 of the current input"),
+    Variable(
+        "M_H",
+        "output",
+        "N.m/m",
+        "hinge moment C_MH q_inf c_ref^2 of the current input",
+        depends_on=("C_MH",),
+    ),
 )
 
 

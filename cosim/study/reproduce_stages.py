@@ -258,6 +258,8 @@ def cfd_fmu_buzz_stage(
     if unknown:
         raise ConfigError(f"the CFD FMU has no parameters {unknown}: it takes {fmu_fields}")
     parameters = {name: cfd[name] for name in fmu_fields if name in cfd}
+    if "alpha_deg" in parameters:  # a CfdConfig field; the CFD FMU takes alpha in rad
+        parameters["alpha"] = math.radians(parameters.pop("alpha_deg"))
     fmu = cached_fmu("cfd", default_cache_dir(), parameters=parameters)
     result = run_buzz(
         fmu,

@@ -31,12 +31,12 @@ RESULTS = HERE / "exit_codes.json"
 
 
 def _tool(name: str) -> list[str]:
-    """The console script `name` of this Python (not a pyenv shim), else `python -m`."""
+    """The console script `name` of this Python (not a pyenv shim), else its entry point."""
     script = Path(sys.executable).with_name(name)
     if script.is_file():
         return [sys.executable, str(script)]
-    module = {"fmpy": "fmpy.command_line", "buzzsim": "cosim.cli.main"}[name]
-    return [sys.executable, "-m", module]
+    entry = {"fmpy": "from fmpy.cli import main", "buzzsim": "from cosim.cli.main import main"}
+    return [sys.executable, "-c", f"{entry[name]}; main()"]
 
 
 def _runs(command: list[str], runs: int, cwd: Path) -> dict[str, object]:
