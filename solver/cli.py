@@ -194,13 +194,18 @@ def steady(
     steady_iter: int = STEADY_ITER,
     drop: float = typer.Option(8.0, "--drop", help="Stop at this many orders of residual drop."),
     overwrite: bool = OVERWRITE,
+    multigrid: bool = typer.Option(
+        False,
+        "--multigrid/--no-multigrid",
+        help="FAS multigrid V cycles on 4 grid levels (Euler; experimental, see solver.multigrid).",
+    ),
 ) -> None:
     """Steady solution (LU-SGS to a residual drop); writes CL, CD, CM, CMH and surface Cp."""
     with _errors():
         cfg = _config(
             airfoil=airfoil, mach=mach, alpha_deg=alpha, grid=grid, model=model,
             reynolds=reynolds, delta_start=math.radians(delta), parallel=parallel,
-            steady_max_iter=steady_iter, steady_drop=drop,
+            steady_max_iter=steady_iter, steady_drop=drop, multigrid_levels=4 if multigrid else 0,
         )  # fmt: skip
         from solver.runs import run_steady
 

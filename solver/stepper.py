@@ -43,6 +43,7 @@ from solver.integrators import (
     solve_steady,
 )
 from solver.loads import Loads, compute_loads, hinge_point
+from solver.multigrid import FasMultigrid, MultigridSettings, solve_steady_multigrid
 from solver.reconstruction import limiter_id
 from solver.residual import Residual
 from solver.state import Nondim
@@ -101,6 +102,11 @@ class CfdConfig:
     left at None take the model's defaults, `PSEUDO_TIME_DEFAULTS` (rans-sa: the line-implicit
     scheme and a gentle CFL ramp 1 -> 20, with which the y+ ~ 1 grids converge; the Euler
     ramp 5 -> 200 diverges there within ~100 iterations).
+    Multigrid: multigrid_levels 0 = single-grid steady iteration (the default); n >= 2 = the
+    steady solution by FAS multigrid V cycles on n levels of the grid's own coarsening
+    (`solver.multigrid`; Euler only, at most `solver.multigrid.max_levels` of the grid: coarse
+    4, medium 5, fine 6), steady_max_iter then counts cycles. Not the default: on the airfoil
+    grids it does not converge yet (`solver.multigrid`, "Measured").
     """
 
     airfoil: str = "naca651213"
@@ -129,6 +135,7 @@ class CfdConfig:
     subiter_drop: float = 3.0
     implicit: str | None = None
     deflection_limit_deg: float = DEFLECTION_LIMIT_DEG
+    multigrid_levels: int = 0
 
     def __post_init__(self) -> None:
         if self.model not in MODELS:
@@ -153,6 +160,17 @@ class CfdConfig:
         if not 0.0 <= self.entropy_fix < 1.0:
             raise ConfigError(f"entropy_fix={self.entropy_fix!r} is not allowed: need [0, 1)")
         limiter_id(self.limiter)
+        levels = self.multigrid_levels
+        if not (isinstance(levels, int) and (levels == 0 or levels >= 2)):
+            raise ConfigError(
+                f"multigrid_levels={self.multigrid_levels!r} is not allowed: need 0 (single "
+                "grid) or an int >= 2"
+            )
+        if self.multigrid_levels and self.model != "euler":
+            raise ConfigError(
+                f"multigrid_levels={self.multigrid_levels} is not available for model "
+                f"{self.model!r}: multigrid supports euler only"
+            )
         self.grid_spec()  # validates the level name and the far-field radius
         self.freestream()
         self.pseudo_time()
@@ -268,16 +286,29 @@ class CfdStepper:
 
     def solve_steady(self, callback: Callable[[int, float], None] | None = None) -> SteadyResult:
         """Converge the steady flow at the current deflection (LU-SGS, local time steps); the
-        time levels restart from it as a static past. `callback(iteration, residual)`."""
-        self.steady_result = solve_steady(
-            self.q,
-            self.geo,
-            self.op,
-            self.config.pseudo_time(),
-            parallel=self.config.parallel,
-            callback=callback,
-            before_iteration=lambda _it: self.far.update(self._loads().CL),
-        )
+        time levels restart from it as a static past. `callback(iteration, residual)`. With
+        `CfdConfig.multigrid_levels` >= 2 the iteration is FAS multigrid cycles instead
+        (`solver.multigrid.solve_steady_multigrid`)."""
+        settings = self.config.pseudo_time()
+
+        def vortex(_it: int) -> None:
+            self.far.update(self._loads().CL)
+
+        if self.config.multigrid_levels >= 2:
+            mgrid = FasMultigrid(
+                self._x_trial, self._y_trial, self.geo, self.op, settings,
+                MultigridSettings(levels=self.config.multigrid_levels),
+                parallel=self.config.parallel,
+            )  # fmt: skip
+            self.steady_result = solve_steady_multigrid(
+                self.q, self.geo, self.op, settings, mgrid, callback=callback,
+                before_iteration=vortex,
+            )  # fmt: skip
+        else:
+            self.steady_result = solve_steady(
+                self.q, self.geo, self.op, settings, parallel=self.config.parallel,
+                callback=callback, before_iteration=vortex,
+            )  # fmt: skip
         self.dual = DualTimeBdf2(
             self.q, self.geo.vol, self.config.pseudo_time(), parallel=self.config.parallel
         )

@@ -1,0 +1,415 @@
+"""Full-approximation-storage (FAS) multigrid on the structured C-grid's own coarsening.
+
+Levels (Jameson 1983, "Solution of the Euler equations for two dimensional transonic flow by
+a multigrid method", Appl. Math. Comput. 13): level l + 1 keeps every other grid line of level
+l, its nodes are x[::2, ::2], so coarse cell (I, J) is the union of the fine cells
+(2I + a, 2J + b), a, b in {0, 1}. A level can be coarsened while ni and nj are even, the
+coarse nj is >= 2 and every coarse j = 0 face covers two fine faces of one kind (the wall and
+the wake cut end at even i: n_wake even). The wake-cut node coincidence (i, 0) = (ni - i, 0)
+holds for the even i, so coarse cell (I, 0) neighbours (ni/2 - 1 - I, 0) across the cut as on
+the fine level. Coarse metrics come from the coarse nodes (`FvGeometry.from_nodes`: face
+normals, wall extrapolation weights, far-field face points); a coarse face normal is then the
+sum of its two fine face normals. Coarse volumes are the sums of the four fine volumes (the
+agglomerated cell, which differs from the shoelace area of the coarse quadrilateral by the
+curvature of its edges), so that the moving-mesh GCL of the fine level carries over.
+
+Transfer operators (cell-centred):
+
+    state       q_{l+1} = sum_c V_c q_c / sum_c V_c            (volume weighted, conservative)
+    residual    I R_{l+1} = sum_c R_c                         (R integrated over the cell)
+    correction  dq_c = 9/16 d_{IJ} + 3/16 d_{I'J} + 3/16 d_{IJ'} + 1/16 d_{I'J'}
+                (bilinear in index space, d = q_{l+1} - q_{l+1}^0 the coarse correction,
+                I' / J' the coarse neighbour on the fine cell's side; across the wake cut the
+                partner cell, at the far-field ends and the wall the cell itself)
+
+FAS forcing (Brandt 1977; Jameson 1983, eq. 3.5): the coarse problem is
+
+    R_{l+1}(q_{l+1}) + s_{l+1} q_{l+1} + P_{l+1} = 0,
+    P_{l+1} = I [R_l(q_l) + s_l q_l + P_l] - [R_{l+1}(q_{l+1}^0) + s_{l+1} q_{l+1}^0]
+
+with q_{l+1}^0 the restricted state, P_0 = 0 for steady runs (s = 0) and, for the dual-time
+pseudo-time problem (Jameson 1991, AIAA 91-1596), s_l = 3 V_l / (2 dt) on every level and
+P_0 = (-4 (V q)^n + (V q)^{n-1}) / (2 dt) the BDF2 history: the restriction carries it to
+the coarse levels. At a solution of the fine problem the coarse problem is solved by
+q_{l+1}^0 and the correction vanishes (the FAS fixed point).
+
+The smoother on every level is one implicit pseudo-time step of `solver.integrators.LuSgs`
+(LU-SGS for Euler) on the level's residual with forcing; the coarse levels use first-order
+upwind fluxes (limiter "first_order"), as Mavriplis (1988, AIAA J. 26(7)) does for robustness,
+and far-field states of their own points with the fine level's vortex circulation. The cycle
+(Jameson 1983; Jameson 1986, "Multigrid algorithms for compressible flow calculations"):
+
+    cycle(l): pre_smooth smoothing steps on level l; restrict state and residual; form
+              P_{l+1}; cycle(l + 1) once (V) or twice (W); q_l += prolongation of the
+              correction; post_smooth smoothing steps (0: Jameson's saw-tooth cycle)
+
+with coarsest_smooth steps on the coarsest level. The increments of prolongation and
+smoothing are applied with the positivity damping of `solver.integrators.apply_update`.
+
+Measured (issue 16; benchmarks/results/bench_steady_multigrid.json): the transfer operators
+and the FAS fixed point hold to round-off, and on a far-field box grid the cycle reaches 6
+orders in 190 V cycles (2 levels) where single-grid LU-SGS takes 437 iterations (a cycle costs
+about two). On the airfoil C-grids it does NOT converge: one LU-SGS step on a smooth energy
+perturbation near the upper trailing edge raises the density-residual RMS 7-fold, concentrated
+in the wall cells (the wall and far-field faces are explicit in LU-SGS), so the smoother does
+not damp what the prolonged corrections leave there; the cycle stalls or diverges (trailing
+edge, leading edge, shock foot, wake end) for V and W cycles, 2-4 levels, first- or
+second-order coarse levels, CFL 5-200, omega 1-2, injection or bilinear prolongation, 1-2
+pre- and 0-1 post-smoothing steps, and the line-implicit smoother. It is opt-in, not the
+default.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from solver.boundary import FarField, far_field_points
+from solver.errors import ConfigError, DivergenceError
+from solver.fvgeometry import CUT, FvGeometry
+from solver.integrators import (
+    LuSgs,
+    PseudoTimeSettings,
+    SteadyResult,
+    apply_update,
+    check_state,
+    density_rms,
+)
+from solver.residual import Residual
+
+CYCLES = ("V", "W")
+MIN_COARSE_NJ = 2  # the wall pressure extrapolation needs two cells off the wall
+
+
+@dataclass(frozen=True)
+class MultigridSettings:
+    """Cycle of the FAS multigrid (module docstring).
+
+    levels: grid levels including the finest (>= 2); cycle: "V" or "W"; pre_smooth,
+    post_smooth: smoothing steps before / after the coarse-grid correction on each level but
+    the coarsest; coarsest_smooth: steps on the coarsest level; coarse_limiter: the MUSCL
+    limiter of the coarse levels ("first_order" by default).
+    """
+
+    levels: int = 4
+    cycle: str = "V"
+    pre_smooth: int = 1
+    post_smooth: int = 0
+    coarsest_smooth: int = 2
+    coarse_limiter: str = "first_order"
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.levels, int) and self.levels >= 2):
+            raise ConfigError(f"multigrid levels={self.levels!r} is not allowed: need int >= 2")
+        if self.cycle not in CYCLES:
+            raise ConfigError(f"multigrid cycle={self.cycle!r} is not known: choose V or W")
+        for name in ("pre_smooth", "post_smooth", "coarsest_smooth"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 0):
+                raise ConfigError(f"multigrid {name}={value!r} is not allowed: need int >= 0")
+        if self.pre_smooth + self.post_smooth < 1 or self.coarsest_smooth < 1:
+            raise ConfigError("multigrid needs at least one smoothing step per level")
+
+
+def max_levels(shape: tuple[int, int], j0_kind: np.ndarray) -> int:
+    """Number of grid levels (the finest included) the every-other-line coarsening allows for
+    a grid of `shape` cells with j = 0 face kinds `j0_kind` (module docstring)."""
+    ni, nj = shape
+    kind = np.asarray(j0_kind)
+    n = 1
+    while (
+        ni % 2 == 0 and nj % 2 == 0 and nj // 2 >= MIN_COARSE_NJ
+        and np.array_equal(kind[0::2], kind[1::2])
+    ):  # fmt: skip
+        ni, nj, kind = ni // 2, nj // 2, kind[0::2]
+        n += 1
+    return n
+
+
+@njit(cache=True)
+def restrict_state(qf, volf, qc) -> None:
+    """qc[I, J] = sum V q / sum V over the four fine cells of coarse cell (I, J)."""
+    nic, njc, nvar = qc.shape
+    for ic in range(nic):
+        for jc in range(njc):
+            i, j = 2 * ic, 2 * jc
+            v00, v10 = volf[i, j], volf[i + 1, j]
+            v01, v11 = volf[i, j + 1], volf[i + 1, j + 1]
+            inv = 1.0 / (v00 + v10 + v01 + v11)
+            for k in range(nvar):
+                qc[ic, jc, k] = inv * (
+                    v00 * qf[i, j, k] + v10 * qf[i + 1, j, k]
+                    + v01 * qf[i, j + 1, k] + v11 * qf[i + 1, j + 1, k]
+                )  # fmt: skip
+
+
+@njit(cache=True)
+def restrict_sum(rf, rc) -> None:
+    """rc[I, J] = sum of rf over the four fine cells of coarse cell (I, J) (works for
+    (ni, nj) volumes and (ni, nj, nvar) residuals alike)."""
+    nic, njc = rc.shape[0], rc.shape[1]
+    for ic in range(nic):
+        for jc in range(njc):
+            i, j = 2 * ic, 2 * jc
+            rc[ic, jc] = rf[i, j] + rf[i + 1, j] + rf[i, j + 1] + rf[i + 1, j + 1]
+
+
+@njit(cache=True)
+def restrict_faces_i(ff, fc) -> None:
+    """Coarse i-face values (ni/2 + 1, nj/2) as sums of their two fine faces (grid fluxes)."""
+    for ic in range(fc.shape[0]):
+        for jc in range(fc.shape[1]):
+            fc[ic, jc] = ff[2 * ic, 2 * jc] + ff[2 * ic, 2 * jc + 1]
+
+
+@njit(cache=True)
+def restrict_faces_j(ff, fc) -> None:
+    """Coarse j-face values (ni/2, nj/2 + 1) as sums of their two fine faces (grid fluxes)."""
+    for ic in range(fc.shape[0]):
+        for jc in range(fc.shape[1]):
+            fc[ic, jc] = ff[2 * ic, 2 * jc] + ff[2 * ic + 1, 2 * jc]
+
+
+@njit(cache=True, inline="always")
+def _below(ic, j0_kind_c, nic) -> tuple[int, int]:
+    """The coarse cell beyond the j = 0 face of column ic: the wake-cut partner on a CUT
+    face, the cell itself on the wall (and other j = 0 boundaries)."""
+    if j0_kind_c[ic] == CUT:
+        return nic - 1 - ic, 0
+    return ic, 0
+
+
+@njit(cache=True)
+def prolong_correction(qc, qc0, j0_kind_c, dqf) -> None:
+    """dqf = bilinear prolongation (module docstring) of the coarse correction qc - qc0."""
+    nic, njc, nvar = qc.shape
+    ni, nj = dqf.shape[0], dqf.shape[1]
+    for i in range(ni):
+        ic = i // 2
+        ia = ic - 1 if i % 2 == 0 else ic + 1
+        if ia < 0 or ia >= nic:
+            ia = ic
+        for j in range(nj):
+            jc = j // 2
+            jb = jc - 1 if j % 2 == 0 else jc + 1
+            if jb >= njc:
+                i1, j1, i2, j2 = ic, jc, ia, jc
+            elif jb < 0:
+                i1, j1 = _below(ic, j0_kind_c, nic)
+                i2, j2 = _below(ia, j0_kind_c, nic)
+            else:
+                i1, j1, i2, j2 = ic, jb, ia, jb
+            for k in range(nvar):
+                dqf[i, j, k] = (
+                    0.5625 * (qc[ic, jc, k] - qc0[ic, jc, k])
+                    + 0.1875 * (qc[ia, jc, k] - qc0[ia, jc, k])
+                    + 0.1875 * (qc[i1, j1, k] - qc0[i1, j1, k])
+                    + 0.0625 * (qc[i2, j2, k] - qc0[i2, j2, k])
+                )
+
+
+@njit(cache=True)
+def add_source(res, q, vol_dt, forcing) -> None:
+    """res += vol_dt q + forcing (the level's pseudo-time problem, module docstring)."""
+    ni, nj, nvar = q.shape
+    for i in range(ni):
+        for j in range(nj):
+            s = vol_dt[i, j]
+            for k in range(nvar):
+                res[i, j, k] += s * q[i, j, k] + forcing[i, j, k]
+
+
+class _Level:
+    """State, forcing, geometry, operator and smoother workspace of one grid level."""
+
+    def __init__(
+        self, geo: FvGeometry, op: Residual, nvar: int, settings: PseudoTimeSettings,
+        parallel: bool,
+    ) -> None:  # fmt: skip
+        shape = geo.shape
+        self.geo = geo
+        self.op = op
+        self.q = np.zeros((*shape, nvar))
+        self.q0 = np.zeros_like(self.q)
+        self.res = np.zeros_like(self.q)
+        self.forcing = np.zeros_like(self.q)
+        self.dq = np.zeros_like(self.q)
+        self.vol_dt = np.zeros(shape)
+        self.smoother = LuSgs(
+            shape, nvar, omega=settings.omega, parallel=parallel, scheme=settings.implicit
+        )
+
+    def residual(self, q: np.ndarray) -> None:
+        """self.res = R(q) + vol_dt q + forcing (leaves the primitives of q in op.w)."""
+        self.op(q, self.geo, self.res)
+        add_source(self.res, q, self.vol_dt, self.forcing)
+
+
+class FasMultigrid:
+    """FAS multigrid hierarchy below a fine level (module docstring).
+
+    Parameters
+    ----------
+    x, y : fine-level nodes (ni + 1, nj + 1).
+    geo : the fine-level geometry (its j0_kind and volumes are read).
+    op : the fine-level residual (Euler `Residual`; its far field supplies the free stream).
+    settings : pseudo-time settings (smoother scheme, omega).
+    mg : cycle settings; `mg.levels` must not exceed `max_levels`.
+    parallel : numba threads in the coarse residuals and smoothers.
+    """
+
+    def __init__(
+        self, x: np.ndarray, y: np.ndarray, geo: FvGeometry, op: Residual,
+        settings: PseudoTimeSettings, mg: MultigridSettings, *, parallel: bool = False,
+    ) -> None:  # fmt: skip
+        if op.implicit_terms is not None:
+            raise ConfigError(
+                "multigrid supports the Euler model only (no coarse-level viscous and "
+                "turbulence terms yet)"
+            )
+        allowed = max_levels(geo.shape, geo.j0_kind)
+        if mg.levels > allowed:
+            raise ConfigError(
+                f"multigrid levels={mg.levels} is not allowed on a {geo.shape[0]} x "
+                f"{geo.shape[1]} grid: its every-other-line coarsening gives {allowed} levels"
+            )
+        self.mg = mg
+        self.settings = settings
+        nvar = op.w.shape[2]
+        far = op.far
+        self.fine = _Level(geo, op, nvar, settings, parallel)
+        self.levels = [self.fine]
+        self._far = [far]
+        self._nodes = [(x, y)]
+        kind = geo.j0_kind
+        for _ in range(mg.levels - 1):
+            xc = np.ascontiguousarray(self._nodes[-1][0][::2, ::2])
+            yc = np.ascontiguousarray(self._nodes[-1][1][::2, ::2])
+            kind = np.ascontiguousarray(kind[0::2])
+            gc = FvGeometry.from_nodes(xc, yc, kind)
+            fc = FarField(far_field_points(xc, yc), far.w_inf, far.mach,
+                          math.degrees(far.alpha), vortex=far.vortex, x_ref=far.x_ref)  # fmt: skip
+            opc = Residual(
+                gc.shape, fc, nvar=nvar, limiter=mg.coarse_limiter, entropy_fix=op.fix,
+                parallel=parallel,
+            )  # fmt: skip
+            self.levels.append(_Level(gc, opc, nvar, settings, parallel))
+            self._far.append(fc)
+            self._nodes.append((xc, yc))
+        self._sync_volumes()
+
+    def _sync_volumes(self) -> None:
+        """Coarse volumes as sums of the fine ones (agglomerated cells)."""
+        for fine, coarse in zip(self.levels[:-1], self.levels[1:], strict=True):
+            restrict_sum(fine.geo.vol, coarse.geo.vol)
+
+    def update_far_field(self) -> None:
+        """Give the coarse far fields the fine level's vortex circulation."""
+        cl = self._far[0].cl
+        for far in self._far[1:]:
+            if far.vortex and far.cl != cl:
+                far.update(cl)
+
+    def set_fine_forcing(self, forcing: np.ndarray) -> None:
+        """The fine level's forcing P_0 (module docstring; zero for steady runs): the cycle
+        then drives R(q) + P_0 to zero."""
+        self.fine.forcing[...] = forcing
+
+    def cycle(self, q: np.ndarray, op: Residual, res: np.ndarray, cfl: float) -> None:
+        """One multigrid cycle on q (in place). `res` must hold the fine-level residual
+        R(q) (+ time source and forcing of the fine level) and `op.w` the primitives of q from
+        that evaluation; `op` is the fine-level operator of this cycle (it may differ from the
+        construction's, e.g. first order during a start-up)."""
+        self.fine.op = op
+        self.fine.q = q
+        self.fine.res = res
+        self._cycle(0, cfl, fresh=True)
+
+    def _smooth(self, lv: _Level, cfl: float, fresh: bool) -> None:
+        """One LU-SGS step on level lv; `fresh`: lv.res and lv.op.w already hold the residual
+        of the current state."""
+        if not fresh:
+            lv.residual(lv.q)
+        lv.smoother.update(lv.q, lv.res, lv.op.w, lv.geo, cfl, lv.vol_dt)
+
+    def _cycle(self, level: int, cfl: float, fresh: bool) -> None:
+        lv = self.levels[level]
+        mg = self.mg
+        if level == len(self.levels) - 1:
+            for k in range(mg.coarsest_smooth):
+                self._smooth(lv, cfl, fresh and k == 0)
+            return
+        for k in range(mg.pre_smooth):
+            self._smooth(lv, cfl, fresh and k == 0)
+        if mg.pre_smooth > 0 or not fresh:
+            lv.residual(lv.q)
+        nxt = self.levels[level + 1]
+        restrict_state(lv.q, lv.geo.vol, nxt.q)
+        nxt.q0[...] = nxt.q
+        nxt.op(nxt.q, nxt.geo, nxt.res)
+        restrict_sum(lv.res, nxt.forcing)  # I (R_l + s_l q_l + P_l)
+        _subtract_source(nxt.forcing, nxt.res, nxt.q, nxt.vol_dt)
+        restrict_sum(lv.res, nxt.res)  # the coarse residual of q^0 with its forcing
+        gamma = 2 if mg.cycle == "W" else 1
+        for k in range(gamma):
+            self._cycle(level + 1, cfl, fresh=k == 0)
+        prolong_correction(nxt.q, nxt.q0, nxt.geo.j0_kind, lv.dq)
+        apply_update(lv.q, lv.dq)
+        for _ in range(mg.post_smooth):
+            self._smooth(lv, cfl, False)
+
+
+@njit(cache=True)
+def _subtract_source(forcing, res, q, vol_dt) -> None:
+    """forcing -= res + vol_dt q: P = I R_fine - (R(q^0) + s q^0) (module docstring)."""
+    ni, nj, nvar = q.shape
+    for i in range(ni):
+        for j in range(nj):
+            s = vol_dt[i, j]
+            for k in range(nvar):
+                forcing[i, j, k] -= res[i, j, k] + s * q[i, j, k]
+
+
+def solve_steady_multigrid(
+    q: np.ndarray,
+    geo: FvGeometry,
+    op: Residual,
+    settings: PseudoTimeSettings,
+    mgrid: FasMultigrid,
+    *,
+    callback: Callable[[int, float], None] | None = None,
+    before_iteration: Callable[[int], None] | None = None,
+) -> SteadyResult:
+    """Iterate q in place to a steady state of R(q) = 0 by FAS multigrid cycles (one
+    `FasMultigrid.cycle` per iteration; the CFL ramp, start-up iterations with first-order
+    fluxes and the stop at `settings.drop_orders` orders or `settings.max_iter` cycles as in
+    `solver.integrators.solve_steady`, whose callbacks it takes). The history holds the
+    fine-level density residual at the start of every cycle."""
+    res = np.zeros_like(q)
+    first_order = Residual(
+        geo.shape, op.far, nvar=q.shape[2], limiter="first_order", entropy_fix=op.fix,
+        parallel=op.parallel,
+    )  # fmt: skip
+    result = SteadyResult(iterations=0)
+    for it in range(settings.max_iter):
+        current = first_order if it < settings.first_order_iter else op
+        if before_iteration is not None:
+            before_iteration(it)
+        mgrid.update_far_field()
+        current(q, geo, res)
+        norm = density_rms(res, geo.vol)
+        if not math.isfinite(norm):
+            raise DivergenceError(f"the multigrid iteration diverged at cycle {it}: residual NaN")
+        result.history.append(norm)
+        result.iterations = it
+        if callback is not None:
+            callback(it, norm)
+        if norm <= result.history[0] * 10.0 ** (-settings.drop_orders) or norm == 0.0:
+            break
+        mgrid.cycle(q, current, res, settings.cfl(it))
+        check_state(q, f"multigrid cycle {it}")
+    return result
