@@ -2,12 +2,14 @@
 
     python tests/fmu_hosts_driver.py loop HOST HINGE.fmu ROM.fmu STEPS DELTA_START Q_INF
     python tests/fmu_hosts_driver.py hostile KIND FMU.fmu
+    python tests/fmu_hosts_driver.py ssp PACKAGE.ssp T_END
 
 ``loop``: the buzz loop hinge.delta -> rom.delta, rom.C_MH -> hinge.C_MH with the step 5e-4 s
 in HOST (libcosim: libcosimpy; ecos: ecospy in this process; ecos-proxy: ecospy with every FMU
 in its own proxyfmu process), printed as JSON {"delta": [...], "C_MH": [...]} after each step.
 ``hostile``: hostile calls through fmpy's raw FMI 2.0 binding, printed as JSON {case: status}
 (0 ok .. 4 fatal); the process must end normally after fmi2Terminate and fmi2FreeInstance.
+``ssp``: libcosim loads the package with no step given and simulates to T_END.
 A crash of the host shows as the exit code of this process.
 """
 
@@ -50,6 +52,18 @@ def loop_libcosim(hinge: str, rom: str, steps: int, start: dict) -> dict[str, li
         out["delta"].append(observer.last_real_values(h, [hv["delta"]])[0])
         out["C_MH"].append(observer.last_real_values(r, [rv["C_MH"]])[0])
     return out
+
+
+def ssp_libcosim(ssp: str, t_end: float) -> dict[str, float]:
+    """Load an SSP with libcosim without giving a step (it reads the SSD's OSP annotation)."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(ssp_path=ssp)
+    if not ex.simulate_until(target_time=round(t_end * 1e9)):
+        raise RuntimeError(f"libcosim failed: {ex.status()}")
+    return {"time": ex.status().current_time * 1e-9, "slaves": ex.num_slaves()}
 
 
 def loop_ecos(hinge: str, rom: str, steps: int, start: dict, proxy: bool) -> dict:
@@ -176,6 +190,8 @@ def main() -> None:
             out = loop_libcosim(hinge, rom, int(steps), start)
         else:
             out = loop_ecos(hinge, rom, int(steps), start, proxy=host == "ecos-proxy")
+    elif mode == "ssp":
+        out = ssp_libcosim(args[0], float(args[1]))
     else:
         out = hostile(*args)
     print("RESULT " + json.dumps(out))

@@ -178,3 +178,44 @@ def test_a_native_state_with_a_ring_position_out_of_range_is_refused(fmus) -> No
     assert statuses["a state of this FMU"] == 0
     assert statuses["ring position 10**9"] == ERROR
     assert statuses["step after it"] == 0  # the refused state was not taken
+
+
+SSP_CASE = """
+[experiment]
+t_end = 0.05
+step = 5e-4
+scheme = "jacobi"
+
+[[fmu]]
+name = "hinge"
+build = "hinge"
+[fmu.parameters]
+delta_start = 0.0698
+
+[[fmu]]
+name = "aero"
+build = "rom"
+model = "rom.h5"
+
+[[connection]]
+from = "hinge.delta"
+to = "aero.delta"
+
+[[connection]]
+from = "aero.C_MH"
+to = "hinge.C_MH"
+"""
+
+
+def test_libcosim_runs_our_ssp_without_being_given_a_step(fmus, tmp_path) -> None:
+    from cosim.coupling.ssp_export import export_ssp
+
+    reason = _host_missing("libcosim")
+    if reason:
+        pytest.skip(reason)
+    rom_h5 = Path(fmus["native"][1]).with_name("rom.h5")
+    (tmp_path / "rom.h5").write_bytes(rom_h5.read_bytes())
+    (tmp_path / "buzz.toml").write_text(SSP_CASE)
+    ssp = export_ssp(tmp_path / "buzz.toml", tmp_path / "buzz.ssp")
+    out = _drive("ssp", str(ssp), "0.01")
+    assert out["slaves"] == 2 and out["time"] == pytest.approx(0.01, abs=1e-12)
