@@ -33,8 +33,11 @@ P_0 = (-4 (V q)^n + (V q)^{n-1}) / (2 dt) the BDF2 history: the restriction carr
 the coarse levels. At a solution of the fine problem the coarse problem is solved by
 q_{l+1}^0 and the correction vanishes (the FAS fixed point).
 
-The smoother on every level is one implicit pseudo-time step of `solver.integrators.LuSgs`
-(LU-SGS for Euler) on the level's residual with forcing; the coarse levels use first-order
+The smoother on every level is one implicit pseudo-time step of LU-SGS (Yoon & Jameson 1988)
+on the level's residual with forcing: `WallBlockLuSgs` (default, smoother "wall-block": the
+sweeps of `solver.integrators.lusgs_serial` with a 4 x 4 diagonal block in the wall cells that
+carries the wall face's own Jacobian, `wall_blocks`) or the unchanged
+`solver.integrators.LuSgs` (smoother "lusgs"); the coarse levels use first-order
 upwind fluxes (limiter "first_order"), as Mavriplis (1988, AIAA J. 26(7)) does for robustness,
 and far-field states of their own points with the fine level's vortex circulation. The cycle
 (Jameson 1983; Jameson 1986, "Multigrid algorithms for compressible flow calculations"):
@@ -49,14 +52,30 @@ smoothing are applied with the positivity damping of `solver.integrators.apply_u
 Measured (issue 16; benchmarks/results/bench_steady_multigrid.json): the transfer operators
 and the FAS fixed point hold to round-off, and on a far-field box grid the cycle reaches 6
 orders in 190 V cycles (2 levels) where single-grid LU-SGS takes 437 iterations (a cycle costs
-about two). On the airfoil C-grids it does NOT converge: one LU-SGS step on a smooth energy
-perturbation near the upper trailing edge raises the density-residual RMS 7-fold, concentrated
-in the wall cells (the wall and far-field faces are explicit in LU-SGS), so the smoother does
-not damp what the prolonged corrections leave there; the cycle stalls or diverges (trailing
-edge, leading edge, shock foot, wake end) for V and W cycles, 2-4 levels, first- or
-second-order coarse levels, CFL 5-200, omega 1-2, injection or bilinear prolongation, 1-2
-pre- and 0-1 post-smoothing steps, and the line-implicit smoother. It is opt-in, not the
-default.
+about two). On the airfoil C-grids it does NOT converge (NACA 0012, coarse grid, from a
+single-grid state 3 orders down): the coarse-grid correction itself is right (with the coarse
+problem solved, 400 steps, it removes 81 % of a smooth error at the leading edge, 89 % with
+second-order coarse levels), but one or two LU-SGS steps per level are no smoother there:
+
+* plain LU-SGS drops the wall face's Jacobian from its scalar diagonal (the averaged fluxes of
+  the other faces see the cell's normal momentum, the wall flux is pressure only); one step on
+  a smooth energy perturbation at the upper trailing edge raises the residual RMS 7-fold in
+  the wall cells, and the cycles grow the residual 80- (2 levels) to 2000-fold (4 levels)
+  within 20 cycles (trailing edge, shock foot, wake end). `WallBlockLuSgs` takes that
+  7-fold to 5-fold and the growth to a stall (M 0.5, 2 levels: 1.1e-2 -> 7e-2 instead of 1.4);
+* the stall left is a period-2 limit cycle at the stagnation point: the first-order implicit
+  operator is too weak for the high-frequency modes of the second-order residual, each level's
+  step overshoots (residual +1.2 -> -0.9 in one step) and the correction adds to it. omega 3
+  turns it into a slow decrease (2 levels: 1.1e-2 -> 5.7e-3 in 90 cycles), 4-level V cycles
+  still diverge, W cycles decrease slowly (3.2e-3 after 135);
+* nothing tried converges faster than single-grid LU-SGS: V and W cycles, 2-4 levels, first-
+  or second-order coarse levels, CFL 5-200, omega 1-4, injection or bilinear prolongation,
+  1-2 pre- and 0-1 post-smoothing steps, the line-implicit smoother.
+
+So multigrid is opt-in and not the default. What the literature does instead (Mavriplis;
+Pierce & Giles): a smoother that damps the high frequencies of the second-order residual
+(multistage Runge-Kutta with the point- or line-Jacobi preconditioner, or an implicit operator
+of the second-order Jacobian), with the wall and far-field faces in it.
 """
 
 from __future__ import annotations
@@ -70,16 +89,24 @@ from numba import njit
 
 from solver.boundary import FarField, far_field_points
 from solver.errors import ConfigError, DivergenceError
-from solver.fvgeometry import CUT, FvGeometry
+from solver.fvgeometry import CUT, WALL, FvGeometry
 from solver.integrators import (
     LuSgs,
     PseudoTimeSettings,
     SteadyResult,
+    _backward_cell,
+    _diagonal,
+    _forward_cell,
+    _invert,
+    _jacobian_block,
+    _offdiag,
+    _spectral_radii,
     apply_update,
     check_state,
     density_rms,
 )
 from solver.residual import Residual
+from solver.state import GM1
 
 CYCLES = ("V", "W")
 MIN_COARSE_NJ = 2  # the wall pressure extrapolation needs two cells off the wall
@@ -101,6 +128,7 @@ class MultigridSettings:
     post_smooth: int = 0
     coarsest_smooth: int = 2
     coarse_limiter: str = "first_order"
+    smoother: str = "wall-block"
 
     def __post_init__(self) -> None:
         if not (isinstance(self.levels, int) and self.levels >= 2):
@@ -223,12 +251,150 @@ def add_source(res, q, vol_dt, forcing) -> None:
                 res[i, j, k] += s * q[i, j, k] + forcing[i, j, k]
 
 
+@njit(cache=True)
+def wall_blocks(q, sj, wj, rj, diag, j0_kind, wall_coef, keep_wall_radius, mat, work, minv) -> None:
+    """minv[i] = M_i^-1 of every wall cell (i, 0): the LU-SGS diagonal with the wall face's
+    own Jacobian in place of its Rusanov radius,
+
+        M = (diag - r_w / 2) I + 1/2 A(q_c) . S_w + (1 + c_w) e (dp/dq_c)^T,
+        e = (0, -S_w, -w_w),   dp/dq = (gamma - 1) (|u|^2 / 2, -u, -v, 1)
+
+    (S_w the wall normal into the cell, c_w the wall pressure extrapolation weight): the
+    other faces' averaged fluxes see the cell's normal momentum through 1/2 A . S_w (their
+    normals close to -S_w), which the scalar diagonal of LU-SGS drops, and the wall flux is
+    p_w (0, -S_w, -w_w) with p_w = (1 + c_w) p_0 - c_w p_1. keep_wall_radius keeps r_w / 2."""
+    n = q.shape[2]
+    for i in range(j0_kind.shape[0]):
+        if j0_kind[i] != WALL:
+            continue
+        sx, sy = sj[i, 0, 0], sj[i, 0, 1]
+        _jacobian_block(q, i, 0, sx, sy, 0.0, 0.0, 0.0, mat)
+        d = diag[i, 0] - (0.0 if keep_wall_radius else 0.5 * rj[i, 0])
+        rho = q[i, 0, 0]
+        u = q[i, 0, 1] / rho
+        v = q[i, 0, 2] / rho
+        dp0 = GM1 * 0.5 * (u * u + v * v)
+        g = 1.0 + wall_coef[i]
+        e1, e2, e3 = -g * sx, -g * sy, -g * wj[i, 0]
+        mat[1, 0] += e1 * dp0
+        mat[1, 1] -= e1 * GM1 * u
+        mat[1, 2] -= e1 * GM1 * v
+        mat[1, 3] += e1 * GM1
+        mat[2, 0] += e2 * dp0
+        mat[2, 1] -= e2 * GM1 * u
+        mat[2, 2] -= e2 * GM1 * v
+        mat[2, 3] += e2 * GM1
+        mat[3, 0] += e3 * dp0
+        mat[3, 1] -= e3 * GM1 * u
+        mat[3, 2] -= e3 * GM1 * v
+        mat[3, 3] += e3 * GM1
+        for a in range(n):
+            mat[a, a] += d
+        _invert(mat, minv[i], work)
+
+
+@njit(cache=True, inline="always")
+def _pressure_change(q, dq, i, j) -> float:
+    """p(q + dq) - p(q) of cell (i, j)."""
+    r0, mx0, my0, e0 = q[i, j, 0], q[i, j, 1], q[i, j, 2], q[i, j, 3]
+    r1, mx1, my1, e1 = r0 + dq[i, j, 0], mx0 + dq[i, j, 1], my0 + dq[i, j, 2], e0 + dq[i, j, 3]
+    p0 = e0 - 0.5 * (mx0 * mx0 + my0 * my0) / r0
+    return GM1 * ((e1 - 0.5 * (mx1 * mx1 + my1 * my1) / r1) - p0)
+
+
+@njit(cache=True)
+def _apply_block(minv, vec, i, out, scale_add) -> None:
+    """out[i, 0] = minv[i] vec[i, 0] (scale_add = 0) or out[i, 0] += minv[i] vec[i, 0]."""
+    n = vec.shape[2]
+    for a in range(n):
+        acc = 0.0
+        for b in range(n):
+            acc += minv[i, a, b] * vec[i, 0, b]
+        if scale_add == 0:
+            out[i, 0, a] = acc
+        else:
+            out[i, 0, a] += acc
+
+
+@njit(cache=True)
+def wall_lusgs_serial(
+    q, res, dq, diag, si, sj, wi, wj, ri, rj, j0_kind, wall_coef, minv, tmp
+) -> None:
+    """One LU-SGS pass as `solver.integrators.lusgs_serial`, the wall cells with the block
+    diagonal of `wall_blocks` (forward: dq = M^-1 (-R - lower terms); backward:
+    dq -= M^-1 upper terms, among them the wall flux's change -c_w e dp_1 with the pressure
+    of the second cell)."""
+    ni, nj = diag.shape
+    nvar = q.shape[2]
+    for s in range(ni + nj - 1):
+        for i in range(max(0, s - nj + 1), min(ni, s + 1)):
+            j = s - i
+            if j == 0 and j0_kind[i] == WALL:
+                for k in range(nvar):
+                    tmp[i, 0, k] = -res[i, 0, k]
+                if i > 0:
+                    _offdiag(q, dq, i, 0, i - 1, 0, -si[i, 0, 0], -si[i, 0, 1], -wi[i, 0],
+                             ri[i, 0], ri[i, 0], 1.0, tmp)  # fmt: skip
+                _apply_block(minv, tmp, i, dq, 0)
+            else:
+                _forward_cell(q, res, dq, diag, si, sj, wi, wj, ri, rj, j0_kind, i, j)
+    for s in range(ni + nj - 2, -1, -1):
+        for i in range(max(0, s - nj + 1), min(ni, s + 1)):
+            j = s - i
+            if j == 0 and j0_kind[i] == WALL:
+                for k in range(nvar):
+                    tmp[i, 0, k] = 0.0
+                _offdiag(q, dq, i, 0, i + 1, 0, si[i + 1, 0, 0], si[i + 1, 0, 1], wi[i + 1, 0],
+                         ri[i + 1, 0], ri[i + 1, 0], 1.0, tmp)  # fmt: skip
+                _offdiag(q, dq, i, 0, i, 1, sj[i, 1, 0], sj[i, 1, 1], wj[i, 1],
+                         rj[i, 1], rj[i, 1], 1.0, tmp)  # fmt: skip
+                dp1 = _pressure_change(q, dq, i, 1)  # p_w's -c_w p_1 part
+                c = wall_coef[i]
+                tmp[i, 0, 1] -= c * sj[i, 0, 0] * dp1
+                tmp[i, 0, 2] -= c * sj[i, 0, 1] * dp1
+                tmp[i, 0, 3] -= c * wj[i, 0] * dp1
+                _apply_block(minv, tmp, i, dq, 1)
+            else:
+                _backward_cell(q, dq, diag, si, sj, wi, wj, ri, rj, j0_kind, i, j)
+
+
+class WallBlockLuSgs:
+    """LU-SGS (`solver.integrators.LuSgs`, scheme "lusgs") with the wall cells' diagonal
+    blocks of `wall_blocks`: the multigrid smoother on the airfoil grids."""
+
+    def __init__(self, shape: tuple[int, int], nvar: int, *, omega: float,
+                 keep_wall_radius: bool = False) -> None:  # fmt: skip
+        ni, nj = shape
+        self.omega = omega
+        self.keep_wall_radius = keep_wall_radius
+        self.dq = np.zeros((ni, nj, nvar))
+        self.tmp = np.zeros((ni, nj, nvar))
+        self.diag = np.zeros((ni, nj))
+        self.ri = np.zeros((ni + 1, nj))
+        self.rj = np.zeros((ni, nj + 1))
+        self.minv = np.zeros((ni, nvar, nvar))
+        self.mat = np.zeros((nvar, nvar))
+        self.work = np.zeros((nvar, 2 * nvar))
+
+    def update(self, q: np.ndarray, res: np.ndarray, w: np.ndarray, geo: FvGeometry,
+               cfl: float, vol_dt: np.ndarray) -> int:  # fmt: skip
+        """q <- q + dq for the residual `res` and padded primitives `w`; returns the number of
+        damped cells (`solver.integrators.apply_update`)."""
+        _spectral_radii(w, geo.si, geo.sj, geo.wi, geo.wj, self.omega, self.ri, self.rj)
+        _diagonal(geo.vol, self.ri, self.rj, cfl, vol_dt, self.diag)
+        wall_blocks(q, geo.sj, geo.wj, self.rj, self.diag, geo.j0_kind, geo.wall_coef,
+                    self.keep_wall_radius, self.mat, self.work, self.minv)  # fmt: skip
+        wall_lusgs_serial(q, res, self.dq, self.diag, geo.si, geo.sj, geo.wi, geo.wj, self.ri,
+                          self.rj, geo.j0_kind, geo.wall_coef, self.minv, self.tmp)  # fmt: skip
+        return apply_update(q, self.dq)
+
+
 class _Level:
     """State, forcing, geometry, operator and smoother workspace of one grid level."""
 
     def __init__(
         self, geo: FvGeometry, op: Residual, nvar: int, settings: PseudoTimeSettings,
-        parallel: bool,
+        parallel: bool, smoother: str,
     ) -> None:  # fmt: skip
         shape = geo.shape
         self.geo = geo
@@ -239,9 +405,13 @@ class _Level:
         self.forcing = np.zeros_like(self.q)
         self.dq = np.zeros_like(self.q)
         self.vol_dt = np.zeros(shape)
-        self.smoother = LuSgs(
-            shape, nvar, omega=settings.omega, parallel=parallel, scheme=settings.implicit
-        )
+        self.smoother: LuSgs | WallBlockLuSgs
+        if smoother == "wall-block":
+            self.smoother = WallBlockLuSgs(shape, nvar, omega=settings.omega)
+        else:
+            self.smoother = LuSgs(
+                shape, nvar, omega=settings.omega, parallel=parallel, scheme=settings.implicit
+            )
 
     def residual(self, q: np.ndarray) -> None:
         """self.res = R(q) + vol_dt q + forcing (leaves the primitives of q in op.w)."""
@@ -281,7 +451,7 @@ class FasMultigrid:
         self.settings = settings
         nvar = op.w.shape[2]
         far = op.far
-        self.fine = _Level(geo, op, nvar, settings, parallel)
+        self.fine = _Level(geo, op, nvar, settings, parallel, mg.smoother)
         self.levels = [self.fine]
         self._far = [far]
         self._nodes = [(x, y)]
@@ -297,7 +467,7 @@ class FasMultigrid:
                 gc.shape, fc, nvar=nvar, limiter=mg.coarse_limiter, entropy_fix=op.fix,
                 parallel=parallel,
             )  # fmt: skip
-            self.levels.append(_Level(gc, opc, nvar, settings, parallel))
+            self.levels.append(_Level(gc, opc, nvar, settings, parallel, mg.smoother))
             self._far.append(fc)
             self._nodes.append((xc, yc))
         self._sync_volumes()

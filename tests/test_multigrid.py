@@ -191,3 +191,41 @@ def test_c_grid_kind_pairs_are_what_the_coarsening_needs() -> None:
     grid = make_grid("naca0012", "coarse")
     kind = c_grid_j0_kind(grid)
     assert np.array_equal(kind[0::2], kind[1::2])
+
+
+def test_wall_block_carries_the_wall_flux_jacobian() -> None:
+    """`wall_blocks`: M - (diag - r_w / 2) - 1/2 A . S_w is the Jacobian of the wall flux
+    p_w (0, -S_w, -w_w) with respect to the wall cell's own state, checked against central
+    finite differences of the wall pressure the residual uses (`solver.residual`), on a
+    non-uniform state of the airfoil grid."""
+    from solver.integrators import _jacobian_block
+    from solver.multigrid import wall_blocks
+    from solver.residual import wall_pressures
+
+    grid = make_grid("naca0012", "coarse")
+    geo = FvGeometry.from_grid(grid)
+    q = Nondim(0.5, 2.0).uniform_state(*geo.shape)
+    q[..., 3] *= 1.0 + 0.05 * RNG.uniform(size=geo.shape)
+    q[..., 1] *= 1.0 + 0.2 * RNG.uniform(size=geo.shape)
+    i = grid.i_te_lower + 20
+    w = np.zeros((geo.shape[0] + 4, geo.shape[1] + 4, 4))
+    sw = geo.sj[i, 0]
+
+    def flux(qq: np.ndarray) -> np.ndarray:
+        return wall_pressures(qq, w, geo.j0_kind, geo.wall_coef)[i] * -sw
+
+    fd = np.zeros((2, 4))
+    for b in range(4):
+        dq = np.zeros_like(q)
+        dq[i, 0, b] = 1e-6 * abs(q[i, 0, b])
+        fd[:, b] = (flux(q + dq) - flux(q - dq)) / (2.0 * dq[i, 0, b])
+    diag = np.full(geo.shape, 3.0)
+    rj = np.full((geo.shape[0], geo.shape[1] + 1), 0.4)
+    minv = np.zeros((geo.shape[0], 4, 4))
+    wall_blocks(q, geo.sj, geo.wj, rj, diag, geo.j0_kind, geo.wall_coef, False,
+                np.zeros((4, 4)), np.zeros((4, 8)), minv)  # fmt: skip
+    half_a = np.zeros((4, 4))
+    _jacobian_block(q, i, 0, sw[0], sw[1], 0.0, 0.0, 0.0, half_a)
+    wall = np.linalg.inv(minv[i]) - (3.0 - 0.2) * np.eye(4) - half_a
+    np.testing.assert_allclose(wall[1:3], fd, rtol=1e-6, atol=1e-9 * np.abs(fd).max())
+    np.testing.assert_allclose(wall[[0, 3]], 0.0, atol=1e-12)  # no mass, no work (static)
