@@ -66,8 +66,10 @@ def guard_library_exit(resources: str | None) -> None:
     their destructors, also in a host without Python, and after the Python of a Python host has
     finalized (it calls no Python). A second call is a no-op, so several FMUs, or two copies of
     this module, are safe. A reference from ``dlopen(RTLD_NOLOAD)`` that is never closed keeps
-    the library, and so the registered function, mapped until exit. Linux only (the Windows
-    DLL detach hook runs before the DLL's static destructors).
+    the library, and so the registered function, mapped until exit. (``__cxa_atexit`` passes
+    one NULL argument that the argument-less function ignores, as the C calling conventions
+    of the linux64 ABI allow.) Linux only: the order of ELF destructors is the defect; the
+    win64 binary is pythonfmu's as it is.
     """
     if resources is None or not sys.platform.startswith("linux"):
         return

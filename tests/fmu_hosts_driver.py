@@ -136,6 +136,10 @@ def hostile(kind: str, path: str) -> dict[str, int]:
         fmu.setReal([vr["delta"]], [math.nan])
         status("NaN delta", lambda: fmu.doStep(0.0, H))
         close(fmu)
+        fmu = fresh()
+        fmu.exitInitializationMode()
+        status("state bytes that are no state", lambda: fmu.deSerializeFMUstate(b"\x80no"))
+        close(fmu)
     elif kind == "hinge":
         fmu = fresh()
         fmu.exitInitializationMode()

@@ -1,5 +1,6 @@
 """The buzzsim FMUs in third-party hosts (issue 13): libcosim (libcosimpy), ecos (ecospy, in
-process and with each FMU in a proxyfmu process), fmpy; pythonfmu and native variants.
+process and with each FMU in a proxyfmu process), fmpy, fmu-manipulation-toolbox's checker;
+pythonfmu and native variants.
 
 * the hinge + ROM loop gives our master's Jacobi delta(t) and C_MH(t) from the first step
   (libcosim and ecos step every FMU with the inputs of the step's start, as Jacobi does) within
@@ -153,6 +154,8 @@ def test_hostile_calls_on_the_rom_are_fmi_errors_and_the_host_lives(fmus, varian
         "terminate after 4": 0,
         "NaN delta": ERROR,
         "terminate after 6": 0,
+        "state bytes that are no state": ERROR,
+        "terminate after 8": 0,
     }
 
 
@@ -219,3 +222,18 @@ def test_libcosim_runs_our_ssp_without_being_given_a_step(fmus, tmp_path) -> Non
     ssp = export_ssp(tmp_path / "buzz.toml", tmp_path / "buzz.ssp")
     out = _drive("ssp", str(ssp), "0.01")
     assert out["slaves"] == 2 and out["time"] == pytest.approx(0.01, abs=1e-12)
+
+
+@pytest.mark.parametrize("variant", ["pythonfmu", "native"])
+def test_fmu_manipulation_toolbox_finds_no_semantic_error(fmus, variant) -> None:
+    import shutil
+
+    fmutool = shutil.which("fmutool")
+    if fmutool is None:
+        pytest.skip("fmu-manipulation-toolbox is not installed (pip install -e '.[hosts]')")
+    for fmu in fmus[variant]:
+        run = subprocess.run(
+            [fmutool, "-input", str(fmu), "-check"], capture_output=True, text=True, timeout=120
+        )
+        assert run.returncode == 0, run.stdout + run.stderr
+        assert "No semantic error against the FMI-2 standard" in run.stdout + run.stderr
