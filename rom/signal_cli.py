@@ -80,6 +80,53 @@ def aprbs(
 
 
 @app.command()
+def chirp(
+    output: Annotated[Path, typer.Option("-o", "--output", help="CSV to write (t, delta_deg).")],
+    steps: Annotated[int, typer.Option(help="Time steps after t = 0.")] = 4000,
+    dt: Annotated[float, typer.Option(help="Time step, s.")] = 5e-4,
+    amplitudes: Annotated[
+        str, typer.Option(help="Amplitudes of the successive sweeps, deg, comma separated.")
+    ] = "0.5,1,3,6",
+    k_min: Annotated[float, typer.Option(help="Reduced frequency a sweep starts at.")] = 0.2,
+    k_max: Annotated[float, typer.Option(help="Reduced frequency a sweep ends at.")] = 1.0,
+    center: Annotated[
+        float, typer.Option(help="Centre, deg: the free aileron's equilibrium of the case.")
+    ] = 0.0,
+    start_hold: Annotated[int, typer.Option(help="Steps at the centre first.")] = 60,
+    u_inf: Annotated[float, typer.Option(help="Free-stream speed, m/s.")] = 270.0,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing output.")] = False,
+) -> None:
+    """Linear chirps in k of growing amplitude about the equilibrium (`rom.signals.
+    chirp_signal`): the training signal that gives the ROM the CFD's work per cycle."""
+    import numpy as np
+
+    from rom.errors import RomInputError
+    from rom.signals import chirp_signal
+    from solver.errors import ConfigError
+    from solver.files import atomic_path, check_outputs
+
+    try:
+        amps = tuple(float(a) for a in amplitudes.split(",") if a.strip())
+        check_outputs([output], overwrite=overwrite)
+        delta = chirp_signal(
+            steps, amplitudes_deg=amps, k_range=(k_min, k_max), center_deg=center,
+            start_hold=start_hold, dt=dt, u_inf=u_inf,
+        )  # fmt: skip
+    except ValueError:
+        _fail(ValueError(f"--amplitudes {amplitudes!r}: expected numbers like '0.5,1,3,6'"))
+    except (RomInputError, ConfigError) as err:
+        _fail(err)
+    t = np.arange(delta.size) * dt
+    with atomic_path(output) as tmp:
+        np.savetxt(tmp, np.column_stack([t, np.degrees(delta)]), delimiter=",",
+                   header="t,delta_deg", comments="", fmt="%.10g")  # fmt: skip
+    typer.echo(
+        f"wrote {output}: {delta.size} samples, t_end = {t[-1]:g} s; {len(amps)} sweeps of k "
+        f"{k_min:g}..{k_max:g} at {', '.join(f'{a:g}' for a in amps)} deg about {center:g} deg"
+    )
+
+
+@app.command()
 def spring(
     mach: Annotated[float, typer.Option(help="Free-stream Mach number.")] = 0.82,
     alpha: Annotated[float, typer.Option(help="Angle of attack, deg.")] = -1.0,

@@ -109,3 +109,54 @@ def holds_for_buzz(
         )
     period = 2.0 * np.pi * c_ref / (k_red * u_inf * dt)
     return max(1, round(period / 4)), max(2, round(2 * period)), max(1, round(period))
+
+
+def chirp_signal(
+    n_steps: int,
+    *,
+    amplitudes_deg: tuple[float, ...] = (0.5, 1.0, 3.0, 6.0),
+    k_range: tuple[float, float] = (0.2, 1.0),
+    center_deg: float = 0.0,
+    start_hold: int = 60,
+    dt: float = 5e-4,
+    u_inf: float = 270.0,
+    c_ref: float = 1.0,
+) -> np.ndarray:
+    """Training deflection (rad) at t_i = i dt, i = 0..n_steps: linear chirps of growing
+    amplitude about a centre, after ``start_hold`` steps at the centre (the steady start).
+
+    delta(t) = delta_c + A(t) sin(phi(t)), phi' = omega(t) = k(t) U_inf / c_ref: one sweep of
+    k linearly from k_range[0] to k_range[1] per amplitude, in equal parts of the record, the
+    phase continuous from part to part and A ramped linearly from the previous amplitude over
+    the first 10 % of a part, so delta is continuous. Sweeping k through the buzz range at
+    amplitudes from small to large shows the ROM the phase of C_MH against delta that decides
+    the aerodynamic work per cycle (docs/validation/rom_stability.md: chirp training data give
+    the CFD's growth or decay where an APRBS of +-12 deg does not).
+    """
+    k0, k1 = k_range
+    if not (0 < k0 < k1 and np.all(np.asarray(amplitudes_deg) > 0) and len(amplitudes_deg)):
+        raise RomInputError(
+            f"k_range={k_range!r}, amplitudes_deg={amplitudes_deg!r}: need 0 < k0 < k1 and "
+            "amplitudes > 0"
+        )
+    if int(n_steps) != n_steps or not n_steps + 1 - start_hold >= 10 * len(amplitudes_deg):
+        raise RomInputError(
+            f"n_steps={n_steps!r}: need an integer with at least 10 steps per amplitude after "
+            f"start_hold={start_hold!r}"
+        )
+    n = int(n_steps) + 1 - start_hold
+    parts = len(amplitudes_deg)
+    part = n // parts
+    frac = np.arange(n) % part / part
+    k = np.where(np.arange(n) < part * parts, k0 + (k1 - k0) * frac, k1)
+    phase = np.concatenate(([0.0], np.cumsum(k * u_inf * dt / c_ref)[:-1]))
+    envelope = np.full(n, float(amplitudes_deg[-1]))
+    for j, amp in enumerate(amplitudes_deg):
+        start = j * part
+        stop = n if j == parts - 1 else start + part
+        envelope[start:stop] = amp
+        ramp = part // 10
+        if j and ramp:
+            envelope[start : start + ramp] = np.linspace(amplitudes_deg[j - 1], amp, ramp)
+    body = center_deg + envelope * np.sin(phase)
+    return np.radians(np.concatenate((np.full(start_hold, float(center_deg)), body)))

@@ -73,3 +73,24 @@ def test_rom_orders_finds_the_memory_of_a_known_system(tmp_path) -> None:
     assert res.exit_code == 0, res.output
     assert "m = 1 (input), n = 2 (output)" in res.output
     assert "--input-delays 1 --output-delays 2" in res.output
+
+
+def test_chirp_sweeps_the_buzz_range_at_each_amplitude(tmp_path) -> None:
+    """Each part sweeps k linearly from k0 to k1: its phase advances by U dt N (k0 + k1) / 2,
+    so it crosses the centre that many times over pi; its peak is the part's amplitude."""
+    out = tmp_path / "chirp.csv"
+    res = runner.invoke(app, ["signal", "chirp", "-o", str(out), "--steps", "4000",
+                              "--center", "1.3", "--amplitudes", "0.5,1,3,6"])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    d = np.loadtxt(out, delimiter=",", skiprows=1)[:, 1]
+    assert np.all(d[:60] == 1.3)
+    body = d[60:] - 1.3
+    part = body.size // 4
+    for j, amp in enumerate((0.5, 1.0, 3.0, 6.0)):
+        seg = body[j * part + part // 10 : (j + 1) * part]  # after the amplitude ramp
+        assert np.max(np.abs(seg)) == pytest.approx(amp, rel=0.01)
+        crossings = np.count_nonzero(np.diff(np.signbit(body[j * part : (j + 1) * part])))
+        expected = 270.0 * 5e-4 * part * (0.2 + 1.0) / 2 / math.pi
+        assert abs(crossings - expected) <= 2
+    # continuous: no step beyond A omega_max dt of the largest sweep (deg)
+    assert np.max(np.abs(np.diff(d))) <= 6.0 * (1.0 * 270.0) * 5e-4 * 1.01
