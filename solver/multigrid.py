@@ -50,32 +50,35 @@ with coarsest_smooth steps on the coarsest level. The increments of prolongation
 smoothing are applied with the positivity damping of `solver.integrators.apply_update`.
 
 Measured (issue 16; benchmarks/results/bench_steady_multigrid.json): the transfer operators
-and the FAS fixed point hold to round-off, and on a far-field box grid the cycle reaches 6
-orders in 190 V cycles (2 levels) where single-grid LU-SGS takes 437 iterations (a cycle costs
-about two). On the airfoil C-grids it does NOT converge (NACA 0012, coarse grid, from a
-single-grid state 3 orders down): the coarse-grid correction itself is right (with the coarse
-problem solved, 400 steps, it removes 81 % of a smooth error at the leading edge, 89 % with
-second-order coarse levels), but one or two LU-SGS steps per level are no smoother there:
+and the FAS fixed point hold to round-off; on a far-field box grid 2-level V cycles reach 6
+orders in 154 cycles where single-grid LU-SGS takes 437 iterations (a cycle costs about two).
+On the airfoil C-grids (NACA 0012 Euler M 0.8, alpha 1.25, medium grid, 4 levels, from the
+free stream) the default cycle gets CL within 0.25 % of the converged medium-grid value
+(0.3527) from cycle 150 on, but the residual only 4 orders in 300 cycles (about 1 order per
+100 cycles from there): not the 8 orders in 300 cycles of the goal. What was found on the way
+(coarse grid, from a single-grid state 3 orders down, unless said otherwise):
 
-* plain LU-SGS drops the wall face's Jacobian from its scalar diagonal (the averaged fluxes of
-  the other faces see the cell's normal momentum, the wall flux is pressure only); one step on
-  a smooth energy perturbation at the upper trailing edge raises the residual RMS 7-fold in
-  the wall cells, and the cycles grow the residual 80- (2 levels) to 2000-fold (4 levels)
-  within 20 cycles (trailing edge, shock foot, wake end). `WallBlockLuSgs` takes that
-  7-fold to 5-fold and the growth to a stall (M 0.5, 2 levels: 1.1e-2 -> 7e-2 instead of 1.4);
-* the stall left is a period-2 limit cycle at the stagnation point: the first-order implicit
-  operator is too weak for the high-frequency modes of the second-order residual, each level's
-  step overshoots (residual +1.2 -> -0.9 in one step) and the correction adds to it. omega 3
-  turns it into a slow decrease (2 levels: 1.1e-2 -> 5.7e-3 in 90 cycles), 4-level V cycles
-  still diverge, W cycles decrease slowly (3.2e-3 after 135);
-* nothing tried converges faster than single-grid LU-SGS: V and W cycles, 2-4 levels, first-
-  or second-order coarse levels, CFL 5-200, omega 1-4, injection or bilinear prolongation,
-  1-2 pre- and 0-1 post-smoothing steps, the line-implicit smoother.
+* the coarse-grid correction itself is right: with the coarse problem solved (400 steps) it
+  removes 81 % of a smooth error at the leading edge (89 % with second-order coarse levels);
+* plain LU-SGS is no smoother at the wall: its scalar diagonal drops the wall face's Jacobian
+  (the averaged fluxes of the other faces see the cell's normal momentum, the wall flux is
+  pressure only); one step on a smooth energy perturbation at the upper trailing edge raises
+  the residual RMS 7-fold in the wall cells, and cycles with it grow the residual 80- to
+  2000-fold within 20 cycles (2 / 4 levels) and diverge on the medium grid within 6 cycles.
+  `WallBlockLuSgs` (the default smoother) carries that Jacobian: 5-fold, no divergence;
+* what remains is a period-2 limit cycle at the stagnation point: each level's step
+  overshoots (residual +1.2 -> -0.9 in one step) and the correction adds to it; the residual
+  stalls at 1e-1 (medium, 2.5 orders). The relaxation 0.7 of the smoother's increments with
+  one post-smoothing step breaks it (4.0 orders in 300 cycles; 0.5: 3.0 without, 4.1 with
+  post-smoothing in 400);
+* worse or no better: W cycles, 5 levels, second-order coarse levels (diverge), omega 1.5-4,
+  CFL 5-20, injection prolongation, the line-implicit smoother, a five-stage Runge-Kutta
+  smoother (4-level V cycles diverge at once with it too).
 
-So multigrid is opt-in and not the default. What the literature does instead (Mavriplis;
-Pierce & Giles): a smoother that damps the high frequencies of the second-order residual
-(multistage Runge-Kutta with the point- or line-Jacobi preconditioner, or an implicit operator
-of the second-order Jacobian), with the wall and far-field faces in it.
+The literature's answer to what is left (Mavriplis; Pierce & Giles) is a smoother that damps
+the high frequencies of the second-order residual (preconditioned multistage Runge-Kutta, or
+an implicit operator of the second-order Jacobian with its boundary faces); not built here.
+Multigrid is therefore opt-in, not the default.
 """
 
 from __future__ import annotations
@@ -109,6 +112,7 @@ from solver.residual import Residual
 from solver.state import GM1
 
 CYCLES = ("V", "W")
+SMOOTHERS = ("wall-block", "lusgs")
 MIN_COARSE_NJ = 2  # the wall pressure extrapolation needs two cells off the wall
 
 
@@ -119,16 +123,20 @@ class MultigridSettings:
     levels: grid levels including the finest (>= 2); cycle: "V" or "W"; pre_smooth,
     post_smooth: smoothing steps before / after the coarse-grid correction on each level but
     the coarsest; coarsest_smooth: steps on the coarsest level; coarse_limiter: the MUSCL
-    limiter of the coarse levels ("first_order" by default).
+    limiter of the coarse levels ("first_order" by default); smoother: "wall-block"
+    (`WallBlockLuSgs`) or "lusgs" (`solver.integrators.LuSgs`); relaxation: factor on the
+    wall-block smoother's increments (0.7 breaks the stagnation-point limit cycle, module
+    docstring).
     """
 
     levels: int = 4
     cycle: str = "V"
     pre_smooth: int = 1
-    post_smooth: int = 0
+    post_smooth: int = 1
     coarsest_smooth: int = 2
     coarse_limiter: str = "first_order"
     smoother: str = "wall-block"
+    relaxation: float = 0.7
 
     def __post_init__(self) -> None:
         if not (isinstance(self.levels, int) and self.levels >= 2):
@@ -141,6 +149,10 @@ class MultigridSettings:
                 raise ConfigError(f"multigrid {name}={value!r} is not allowed: need int >= 0")
         if self.pre_smooth + self.post_smooth < 1 or self.coarsest_smooth < 1:
             raise ConfigError("multigrid needs at least one smoothing step per level")
+        if self.smoother not in SMOOTHERS:
+            raise ConfigError(f"multigrid smoother={self.smoother!r} is not known: {SMOOTHERS}")
+        if not 0.0 < self.relaxation <= 1.0:
+            raise ConfigError(f"multigrid relaxation={self.relaxation!r}: need 0 < r <= 1")
 
 
 def max_levels(shape: tuple[int, int], j0_kind: np.ndarray) -> int:
@@ -363,9 +375,10 @@ class WallBlockLuSgs:
     blocks of `wall_blocks`: the multigrid smoother on the airfoil grids."""
 
     def __init__(self, shape: tuple[int, int], nvar: int, *, omega: float,
-                 keep_wall_radius: bool = False) -> None:  # fmt: skip
+                 relaxation: float = 1.0, keep_wall_radius: bool = False) -> None:  # fmt: skip
         ni, nj = shape
         self.omega = omega
+        self.relaxation = relaxation
         self.keep_wall_radius = keep_wall_radius
         self.dq = np.zeros((ni, nj, nvar))
         self.tmp = np.zeros((ni, nj, nvar))
@@ -386,6 +399,8 @@ class WallBlockLuSgs:
                     self.keep_wall_radius, self.mat, self.work, self.minv)  # fmt: skip
         wall_lusgs_serial(q, res, self.dq, self.diag, geo.si, geo.sj, geo.wi, geo.wj, self.ri,
                           self.rj, geo.j0_kind, geo.wall_coef, self.minv, self.tmp)  # fmt: skip
+        if self.relaxation != 1.0:
+            self.dq *= self.relaxation
         return apply_update(q, self.dq)
 
 
@@ -394,7 +409,7 @@ class _Level:
 
     def __init__(
         self, geo: FvGeometry, op: Residual, nvar: int, settings: PseudoTimeSettings,
-        parallel: bool, smoother: str,
+        parallel: bool, smoother: str, relaxation: float,
     ) -> None:  # fmt: skip
         shape = geo.shape
         self.geo = geo
@@ -407,7 +422,7 @@ class _Level:
         self.vol_dt = np.zeros(shape)
         self.smoother: LuSgs | WallBlockLuSgs
         if smoother == "wall-block":
-            self.smoother = WallBlockLuSgs(shape, nvar, omega=settings.omega)
+            self.smoother = WallBlockLuSgs(shape, nvar, omega=settings.omega, relaxation=relaxation)
         else:
             self.smoother = LuSgs(
                 shape, nvar, omega=settings.omega, parallel=parallel, scheme=settings.implicit
@@ -451,7 +466,7 @@ class FasMultigrid:
         self.settings = settings
         nvar = op.w.shape[2]
         far = op.far
-        self.fine = _Level(geo, op, nvar, settings, parallel, mg.smoother)
+        self.fine = _Level(geo, op, nvar, settings, parallel, mg.smoother, mg.relaxation)
         self.levels = [self.fine]
         self._far = [far]
         self._nodes = [(x, y)]
@@ -467,7 +482,9 @@ class FasMultigrid:
                 gc.shape, fc, nvar=nvar, limiter=mg.coarse_limiter, entropy_fix=op.fix,
                 parallel=parallel,
             )  # fmt: skip
-            self.levels.append(_Level(gc, opc, nvar, settings, parallel, mg.smoother))
+            self.levels.append(
+                _Level(gc, opc, nvar, settings, parallel, mg.smoother, mg.relaxation)
+            )
             self._far.append(fc)
             self._nodes.append((xc, yc))
         self._sync_volumes()

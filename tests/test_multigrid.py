@@ -153,7 +153,7 @@ def _orders_reached(history: list[float], orders: float) -> int:
 def test_multigrid_beats_single_grid_on_a_far_field_box_and_reaches_its_solution() -> None:
     """A density/energy bump in a far-field box (64 x 32 distorted cells), CFL 100: V cycles
     on 2 levels reach 6 orders in fewer than half the single-grid LU-SGS iterations (measured
-    190 against 437; 8 orders: 269 against 591; a cycle costs about two iterations), and both
+    154 against 437; 8 orders: 215 against 591; a cycle costs about two iterations), and both
     reach the same discrete steady state to round-off."""
     x, y, geo, op, q0 = _box()
     res = np.zeros_like(q0)
