@@ -328,11 +328,11 @@ class BuzzSlave(Fmi2Slave):
         return True
 
     def _fail(self, where: str, exc: Exception) -> None:
+        """Log the failure with status error; a ValueError (a bad value, named in its message)
+        without the traceback, any other exception (a defect) with it."""
         self._error = f"{type(exc).__name__} in {where}: {exc}"
-        self.log(
-            f"{self.instance_name}: {self._error}\n{traceback.format_exc(limit=4)}",
-            Fmi2Status.error,
-        )
+        trace = "" if isinstance(exc, ValueError) else f"\n{traceback.format_exc(limit=4)}"
+        self.log(f"{self.instance_name}: {self._error}{trace}", Fmi2Status.error)
 
     # -- full FMU state ------------------------------------------------------------------
     def get_internal_state(self) -> Any:
