@@ -23,6 +23,7 @@ import os
 import subprocess
 import sys
 import sysconfig
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -78,13 +79,15 @@ def _environment(host: str) -> dict[str, str]:
 
 
 def _drive(*args: str, env: dict[str, str] | None = None) -> dict:
-    run = subprocess.run(
-        [sys.executable, str(DRIVER), *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        env=env,
-    )
+    with tempfile.TemporaryDirectory(prefix="buzzsim_host_") as cwd:  # ecos writes logs/ here
+        run = subprocess.run(
+            [sys.executable, str(DRIVER), *args],
+            capture_output=True,
+            text=True,
+            timeout=300,
+            env=env,
+            cwd=cwd,
+        )
     assert run.returncode == 0, f"host process ended with {run.returncode}:\n{run.stderr[-3000:]}"
     line = next(x for x in run.stdout.splitlines()[::-1] if x.startswith("RESULT "))
     return json.loads(line.removeprefix("RESULT "))
