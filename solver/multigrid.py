@@ -70,7 +70,9 @@ free stream) the default cycle gets CL within 0.25 % of the converged medium-gri
   overshoots (residual +1.2 -> -0.9 in one step) and the correction adds to it; the residual
   stalls at 1e-1 (medium, 2.5 orders). The relaxation 0.7 of the smoother's increments with
   one post-smoothing step breaks it (4.0 orders in 300 cycles; 0.5: 3.0 without, 4.1 with
-  post-smoothing in 400);
+  post-smoothing in 400); the next stall, near 4 orders (the residual then peaks at the
+  shock foot), stays with relaxation 0.6-0.8, 2 pre- or post-smoothing steps, 4 coarsest-level
+  steps or 5 levels (4.0-4.2 orders in 400 cycles);
 * worse or no better: W cycles, 5 levels, second-order coarse levels (diverge), omega 1.5-4,
   CFL 5-20, injection prolongation, the line-implicit smoother, a five-stage Runge-Kutta
   smoother (4-level V cycles diverge at once with it too).

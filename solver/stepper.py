@@ -106,7 +106,7 @@ class CfdConfig:
     steady solution by FAS multigrid V cycles on n levels of the grid's own coarsening
     (`solver.multigrid`; Euler only, at most `solver.multigrid.max_levels` of the grid: coarse
     4, medium 5, fine 6), steady_max_iter then counts cycles. Not the default: on the airfoil
-    grids it does not converge yet (`solver.multigrid`, "Measured").
+    grids its residual stalls near 4 orders (`solver.multigrid`, "Measured").
     """
 
     airfoil: str = "naca651213"
