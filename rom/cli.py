@@ -281,6 +281,6 @@ def stability(
     console.print(
         f"{s.n_within} of {s.n_significant} rows above the noise within "
         f"{100 * tolerance:g} % of W_cfd (worst {100 * s.max_abs_rel_error:.0f} %), "
-        f"{s.n_same_verdict} of {s.n_rows} with the CFD's growth/decay verdict: goal "
+        f"{s.n_same_verdict} of them with the CFD's growth/decay verdict ({s.n_rows} rows): goal "
         f"{'met' if s.met else 'NOT met'}"
     )

@@ -284,8 +284,9 @@ def compare(
 
 @dataclass(frozen=True)
 class Summary:
-    """Goal check of issue 19 over the significant rows: |rel_error| <= tolerance and the same
-    growth/decay verdict; counts of rows."""
+    """Goal check of issue 19 over the significant rows (|W_cfd| above its noise, where the
+    CFD's verdict is defined): how many have |rel_error| <= tolerance and the CFD's
+    growth/decay verdict; ``n_rows`` counts all rows."""
 
     n_rows: int
     n_significant: int
@@ -296,8 +297,10 @@ class Summary:
 
     @property
     def met(self) -> bool:
-        """Every significant row within tolerance, every row with the same verdict."""
-        return self.n_within == self.n_significant and self.n_same_verdict == self.n_rows
+        """Every significant row within tolerance and with the same verdict (and one at
+        least)."""
+        n = self.n_significant
+        return n > 0 and self.n_within == n and self.n_same_verdict == n
 
 
 def summarize(rows: Sequence[StabilityRow], tolerance: float = 0.2) -> Summary:
@@ -307,7 +310,7 @@ def summarize(rows: Sequence[StabilityRow], tolerance: float = 0.2) -> Summary:
     return Summary(
         n_rows=len(rows), n_significant=len(sig),
         n_within=sum(e <= tolerance for e in errs),
-        n_same_verdict=sum(r.same_verdict for r in rows),
+        n_same_verdict=sum(r.same_verdict for r in sig),
         max_abs_rel_error=max(errs, default=math.nan), tolerance=tolerance,
     )  # fmt: skip
 

@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import time
 from pathlib import Path
 
 import rom
@@ -38,21 +37,56 @@ def harmonic(k: float, amp: float) -> Path:
 
 
 HARM_TRAIN = [harmonic(k, a) for k in (0.3, 0.8) for a in (1.0, 3.0)]
-#: name -> (training files, NfmMlpRom keywords); one factor changed against a reference row
+CHIRP = [TRAIN / "train_chirp.h5"]
+#: name -> (training files, NfmMlpRom keywords); one factor changed against a reference row:
+#: "aprbs12_small" for the shipped APRBS (+-12 deg, holds 15..120), "chirp" for the chirps
 EXPERIMENTS: dict[str, tuple[list[Path], dict]] = {
-    # memory and structure on the shipped APRBS (+-12 deg, holds 15..120)
     "shipped_1_7": ([SHIPPED_DATA], SHIPPED),
     "aprbs12_small": ([SHIPPED_DATA], SMALL),
     "aprbs12_arx": ([SHIPPED_DATA], {**SMALL, "max_local_models": 1, "mlp_hidden": None}),
     "aprbs12_nomlp": ([SHIPPED_DATA], {**SMALL, "mlp_hidden": None}),
     "aprbs12_premise_u": ([SHIPPED_DATA], {**SMALL, "premise": ("u(k)",)}),
     "aprbs12_30_30": ([SHIPPED_DATA], {**SMALL, "input_delays": 30, "output_delays": 30}),
-    # training signal (same small settings)
-    "aprbs_d0": ([TRAIN / "train_aprbs_d0.h5"], SMALL),
-    "chirp": ([TRAIN / "train_chirp.h5"], SMALL),
-    "aprbs_chirp": ([TRAIN / "train_aprbs_chirp.h5"], SMALL),
     "aprbs12+harm4": ([SHIPPED_DATA, *HARM_TRAIN], SMALL),
-    "chirp+aprbs_d0": ([TRAIN / "train_chirp.h5", TRAIN / "train_aprbs_d0.h5"], SMALL),
+    # training signal
+    "aprbs_d0": ([TRAIN / "train_aprbs_d0.h5"], SMALL),
+    "chirp": (CHIRP, SMALL),
+    "chirp6": ([TRAIN / "train_chirp6.h5"], SMALL),
+    "chirp+aprbs_d0": ([*CHIRP, TRAIN / "train_aprbs_d0.h5"], SMALL),
+    "chirp+chirp6": ([*CHIRP, TRAIN / "train_chirp6.h5"], SMALL),
+    "chirp+harm4": ([*CHIRP, *HARM_TRAIN], SMALL),
+    "chirp+aprbs12": ([*CHIRP, SHIPPED_DATA], SMALL),
+    "chirp6+aprbs12": ([TRAIN / "train_chirp6.h5", SHIPPED_DATA], SMALL),
+    # memory on the chirps
+    "chirp_1_7": (CHIRP, {**SMALL, "input_delays": 1, "output_delays": 7}),
+    "chirp_2_2": (CHIRP, {**SMALL, "input_delays": 2, "output_delays": 2}),
+    "chirp_8_8": (CHIRP, {**SMALL, "input_delays": 8, "output_delays": 8}),
+    "chirp_15_15": (CHIRP, {**SMALL, "input_delays": 15, "output_delays": 15}),
+    "chirp_30_30": (CHIRP, {**SMALL, "input_delays": 30, "output_delays": 30}),
+    # structure on the chirps
+    "chirp_arx": (CHIRP, {**SMALL, "max_local_models": 1, "mlp_hidden": None}),
+    "chirp_nomlp": (CHIRP, {**SMALL, "mlp_hidden": None}),
+    "chirp_premise_u": (CHIRP, {**SMALL, "premise": ("u(k)",)}),
+    "chirp_premise_u_u1": (CHIRP, {**SMALL, "premise": ("u(k)", "u(k-1)")}),
+    # ensemble size on the chirps
+    "chirp_mc1": (CHIRP, {**SMALL, "n_monte_carlo": 1}),
+    "chirp_mc10": (CHIRP, {**SMALL, "n_monte_carlo": 10}),
+    # candidates for a shipped recipe: memory 15 and 10 members
+    "chirp_15_15_mc10": (CHIRP, {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10}),
+    "chirp6_15_15": (
+        [TRAIN / "train_chirp6.h5"],
+        {**SMALL, "input_delays": 15, "output_delays": 15},
+    ),
+    "chirp6_mc10": ([TRAIN / "train_chirp6.h5"], {**SMALL, "n_monte_carlo": 10}),
+    "chirp6_1_7_mc10": ([TRAIN / "train_chirp6.h5"], SHIPPED),
+    "chirp6_15_15_mc10": (
+        [TRAIN / "train_chirp6.h5"],
+        {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10},
+    ),
+    "chirp+chirp6_15_15_mc10": (
+        [*CHIRP, TRAIN / "train_chirp6.h5"],
+        {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10},
+    ),
 }
 
 
@@ -67,12 +101,10 @@ def run(name: str, runs: list[stability.HarmonicRun]) -> dict:
     files, kwargs = EXPERIMENTS[name]
     model_path = HERE / "models" / f"{name}.h5"
     model_path.parent.mkdir(exist_ok=True)
-    t0 = time.perf_counter()
     if model_path.is_file():
         model = rom.NfmMlpRom.load(model_path)
     else:
         model = train_file(files, model_path, **kwargs, random_state=0)
-    train_s = time.perf_counter() - t0
     q = []
     for p in files:
         h = read_history(p)
@@ -83,7 +115,7 @@ def run(name: str, runs: list[stability.HarmonicRun]) -> dict:
     return {
         "name": name, "files": [str(p.relative_to(ROOT)) for p in files],
         "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in kwargs.items()},
-        "train_s": train_s, "fit_factor": q,
+        "fit_factor": q,
         "local_models": model.n_local_models_.tolist(),
         "rows": [{"run": r.name, "k": r.k, "A_deg": math.degrees(r.amplitude),
                   "W_cfd": r.cfd.work, "W_rom": r.model.work, "rel_err": r.rel_error,
@@ -116,9 +148,10 @@ def markdown(results: list[dict]) -> str:
         settings = ", ".join(f"{k}={v}" for k, v in res["settings"].items())
         data = ", ".join(Path(f).stem for f in res["files"])
         q = "/".join(f"{x:.1f}" for x in res["fit_factor"])
+        n = s["n_significant"]
         lines.append(
             f"| {res['name']} | {data} | {settings} | {q} | " + " | ".join(cells)
-            + f" | {s['n_within_20']}/{s['n_significant']} | {s['n_same_verdict']}/{s['n_rows']} |"
+            + f" | {s['n_within_20']}/{n} | {s['n_same_verdict']}/{n} |"
         )  # fmt: skip
     return "\n".join(lines) + "\n"
 
