@@ -77,6 +77,15 @@ free stream) the default cycle gets CL within 0.25 % of the converged medium-gri
   CFL 5-20, injection prolongation, the line-implicit smoother, a five-stage Runge-Kutta
   smoother (4-level V cycles diverge at once with it too).
 
+Dual time (`MultigridDualTime`; benchmarks/results/bench_multigrid_dual_medium.json): one
+forced buzz period of bench_buzz_period.py on the medium grid (61 steps), 4 levels, 20 cycles
+per step: residual drop per step mean 1.67 (least 0.55; >= 2 orders in 26 % of the steps, in
+all of the first 8), against 1.09 with 30 single-grid sub-iterations (today's default) and
+1.63 with 80; the hinge moment's first harmonic within 0.05 % in amplitude and 0.0003 rad in
+phase of the 80-sub-iteration run (30 sub-iterations: 2.9 % low), at 62 s CPU against 73 s
+(80) and 24 s (30). The goal, >= 2 orders in every step within 20 cycles, is not reached: the
+sub-iteration residual stalls near 3.5 orders like the steady one.
+
 The literature's answer to what is left (Mavriplis; Pierce & Giles) is a smoother that damps
 the high frequencies of the second-order residual (preconditioned multistage Runge-Kutta, or
 an implicit operator of the second-order Jacobian with its boundary faces); not built here.
@@ -96,9 +105,11 @@ from solver.boundary import FarField, far_field_points
 from solver.errors import ConfigError, DivergenceError
 from solver.fvgeometry import CUT, WALL, FvGeometry
 from solver.integrators import (
+    DualTimeBdf2,
     LuSgs,
     PseudoTimeSettings,
     SteadyResult,
+    StepInfo,
     _backward_cell,
     _diagonal,
     _forward_cell,
@@ -496,6 +507,31 @@ class FasMultigrid:
         for fine, coarse in zip(self.levels[:-1], self.levels[1:], strict=True):
             restrict_sum(fine.geo.vol, coarse.geo.vol)
 
+    def update_geometry(self, x: np.ndarray, y: np.ndarray, dt: float | None) -> None:
+        """Follow the fine level's nodes x, y (its geometry already updated, e.g. by
+        `solver.ale.MovingMesh.set_trial_nodes`): coarse metrics from x[::2, ::2], coarse
+        face grid fluxes as sums of their two fine faces (the swept area of the fine faces),
+        agglomerated volumes, and the BDF2 time terms s_l = 3 V_l / (2 dt) of every level
+        (dt None: steady, s_l = 0 and no fine forcing)."""
+        for fine, coarse, nodes in zip(
+            self.levels[:-1], self.levels[1:], self._nodes[1:], strict=True
+        ):
+            xc, yc = nodes
+            xc[...] = x[::2, ::2]
+            yc[...] = y[::2, ::2]
+            coarse.geo.update_nodes(xc, yc)
+            restrict_faces_i(fine.geo.wi, coarse.geo.wi)
+            restrict_faces_j(fine.geo.wj, coarse.geo.wj)
+            restrict_sum(fine.geo.vol, coarse.geo.vol)
+            x, y = xc, yc
+        for lv in self.levels:
+            if dt is None:
+                lv.vol_dt[...] = 0.0
+            else:
+                np.multiply(lv.geo.vol, 1.5 / dt, out=lv.vol_dt)
+        if dt is None:
+            self.fine.forcing[...] = 0.0
+
     def update_far_field(self) -> None:
         """Give the coarse far fields the fine level's vortex circulation."""
         cl = self._far[0].cl
@@ -602,3 +638,57 @@ def solve_steady_multigrid(
         mgrid.cycle(q, current, res, settings.cfl(it))
         check_state(q, f"multigrid cycle {it}")
     return result
+
+
+class MultigridDualTime(DualTimeBdf2):
+    """BDF2 dual time stepping (`solver.integrators.DualTimeBdf2`) whose pseudo-time
+    sub-iterations are FAS cycles (Jameson 1991, AIAA 91-1596: multigrid in pseudo time): the
+    fine problem R(q) + 3 V q / (2 dt) + P_0 = 0 with the BDF2 history P_0 =
+    (-4 (V q)^n + (V q)^{n-1}) / (2 dt), the time term on every level (module docstring),
+    coarse metrics and grid fluxes from the moving fine nodes before every sub-iteration
+    (`nodes()` gives them after `before_subiteration` moved the grid)."""
+
+    def __init__(
+        self, q: np.ndarray, vol: np.ndarray, settings: PseudoTimeSettings, *, parallel: bool,
+        mgrid: FasMultigrid, nodes: Callable[[], tuple[np.ndarray, np.ndarray]],
+    ) -> None:  # fmt: skip
+        super().__init__(q, vol, settings, parallel=parallel)
+        self.mgrid = mgrid
+        self.nodes = nodes
+
+    def step(
+        self,
+        q: np.ndarray,
+        geo: FvGeometry,
+        op: Residual,
+        dt: float,
+        before_subiteration: Callable[[int], None] | None = None,
+        cfl_scale: float = 1.0,
+    ) -> StepInfo:
+        """Sub-iterate q (in place) to t^{n+1} by FAS cycles; same stop and return as
+        `DualTimeBdf2.step` (a cycle counts as one sub-iteration)."""
+        s = self.settings
+        mg = self.mgrid
+        forcing = mg.fine.forcing
+        np.multiply(self.vq_n, -2.0 / dt, out=forcing)
+        forcing += (0.5 / dt) * self.vq_nm1
+        norm0 = norm = 0.0
+        k = 0
+        for k in range(s.subiter_max + 1):
+            if before_subiteration is not None:
+                before_subiteration(k)
+            mg.update_geometry(*self.nodes(), dt)
+            mg.update_far_field()
+            op(q, geo, self.res)
+            add_source(self.res, q, mg.fine.vol_dt, forcing)
+            norm = density_rms(self.res, geo.vol)
+            if not math.isfinite(norm):
+                raise DivergenceError(f"the flow diverged in sub-iteration {k}: residual NaN")
+            if k == 0:
+                norm0 = norm
+            if k == s.subiter_max or norm <= norm0 * 10.0 ** (-s.subiter_drop) or norm == 0.0:
+                break
+            mg.cycle(q, op, self.res, s.cfl_unsteady * cfl_scale)
+            check_state(q, f"sub-iteration {k}")
+        drop = math.log10(norm0 / norm) if norm > 0.0 and norm0 > 0.0 else float("inf")
+        return StepInfo(subiterations=k, drop_orders=drop)

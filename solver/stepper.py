@@ -43,7 +43,12 @@ from solver.integrators import (
     solve_steady,
 )
 from solver.loads import Loads, compute_loads, hinge_point
-from solver.multigrid import FasMultigrid, MultigridSettings, solve_steady_multigrid
+from solver.multigrid import (
+    FasMultigrid,
+    MultigridDualTime,
+    MultigridSettings,
+    solve_steady_multigrid,
+)
 from solver.reconstruction import limiter_id
 from solver.residual import Residual
 from solver.state import Nondim
@@ -102,11 +107,12 @@ class CfdConfig:
     left at None take the model's defaults, `PSEUDO_TIME_DEFAULTS` (rans-sa: the line-implicit
     scheme and a gentle CFL ramp 1 -> 20, with which the y+ ~ 1 grids converge; the Euler
     ramp 5 -> 200 diverges there within ~100 iterations).
-    Multigrid: multigrid_levels 0 = single-grid steady iteration (the default); n >= 2 = the
-    steady solution by FAS multigrid V cycles on n levels of the grid's own coarsening
-    (`solver.multigrid`; Euler only, at most `solver.multigrid.max_levels` of the grid: coarse
-    4, medium 5, fine 6), steady_max_iter then counts cycles. Not the default: on the airfoil
-    grids its residual stalls near 4 orders (`solver.multigrid`, "Measured").
+    Multigrid: multigrid_levels 0 = single-grid pseudo-time iterations (the default); n >= 2 =
+    FAS multigrid V cycles on n levels of the grid's own coarsening (`solver.multigrid`; Euler
+    only, at most `solver.multigrid.max_levels` of the grid: coarse 4, medium 5, fine 6) for
+    the steady solution and the dual-time sub-iterations; steady_max_iter and subiter_max then
+    count cycles. Not the default: on the airfoil grids the steady residual stalls near 4
+    orders (`solver.multigrid`, "Measured").
     """
 
     airfoil: str = "naca651213"
@@ -272,12 +278,26 @@ class CfdStepper:
         self.step_count = 0
         self.last_step: StepInfo | None = None
         self.steady_result: SteadyResult | None = None
-        self.dual = DualTimeBdf2(
-            self.q, self.geo.vol, config.pseudo_time(), parallel=config.parallel
-        )
+        self.mgrid: FasMultigrid | None = None
+        if config.multigrid_levels >= 2:
+            self.mgrid = FasMultigrid(
+                x0, y0, self.geo, self.op, config.pseudo_time(),
+                MultigridSettings(levels=config.multigrid_levels), parallel=config.parallel,
+            )  # fmt: skip
+        self.dual = self._dual_time()
         self.loads = self._loads(friction=True)
         if steady:
             self.solve_steady()
+
+    def _dual_time(self) -> DualTimeBdf2:
+        """The BDF2 time levels from the current state: FAS sub-iterations with multigrid."""
+        cfg = self.config
+        if self.mgrid is None:
+            return DualTimeBdf2(self.q, self.geo.vol, cfg.pseudo_time(), parallel=cfg.parallel)
+        return MultigridDualTime(
+            self.q, self.geo.vol, cfg.pseudo_time(), parallel=cfg.parallel, mgrid=self.mgrid,
+            nodes=lambda: (self._x_trial, self._y_trial),
+        )  # fmt: skip
 
     @property
     def dt(self) -> float:
@@ -294,14 +314,10 @@ class CfdStepper:
         def vortex(_it: int) -> None:
             self.far.update(self._loads().CL)
 
-        if self.config.multigrid_levels >= 2:
-            mgrid = FasMultigrid(
-                self._x_trial, self._y_trial, self.geo, self.op, settings,
-                MultigridSettings(levels=self.config.multigrid_levels),
-                parallel=self.config.parallel,
-            )  # fmt: skip
+        if self.mgrid is not None:
+            self.mgrid.update_geometry(self._x_trial, self._y_trial, None)
             self.steady_result = solve_steady_multigrid(
-                self.q, self.geo, self.op, settings, mgrid, callback=callback,
+                self.q, self.geo, self.op, settings, self.mgrid, callback=callback,
                 before_iteration=vortex,
             )  # fmt: skip
         else:
@@ -309,9 +325,7 @@ class CfdStepper:
                 self.q, self.geo, self.op, settings, parallel=self.config.parallel,
                 callback=callback, before_iteration=vortex,
             )  # fmt: skip
-        self.dual = DualTimeBdf2(
-            self.q, self.geo.vol, self.config.pseudo_time(), parallel=self.config.parallel
-        )
+        self.dual = self._dual_time()
         self.loads = self._loads(friction=True)
         return self.steady_result
 

@@ -2,6 +2,8 @@
 fixed point, and convergence against single-grid LU-SGS where the cycle works (far-field
 box grids; on the airfoil C-grids it does not converge yet, see solver.multigrid)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -229,3 +231,33 @@ def test_wall_block_carries_the_wall_flux_jacobian() -> None:
     wall = np.linalg.inv(minv[i]) - (3.0 - 0.2) * np.eye(4) - half_a
     np.testing.assert_allclose(wall[1:3], fd, rtol=1e-6, atol=1e-9 * np.abs(fd).max())
     np.testing.assert_allclose(wall[[0, 3]], 0.0, atol=1e-12)  # no mass, no work (static)
+
+
+def test_dual_time_cycles_reach_two_orders_in_20_and_beyond_the_single_grid() -> None:
+    """Dual time (BDF2 source on every level, coarse metrics and grid fluxes from the moving
+    nodes): forced aileron steps on the coarse grid from one steady state. 20 cycles per step
+    give >= 2 orders (measured 2.7-3.1; 30 single-grid LU-SGS sub-iterations 1.9-2.5); asked
+    for 6 orders, 60 cycles get further than 200 single-grid sub-iterations (measured 3.4
+    against 2.8 orders, 400 give 1.9: both stall), to the same hinge moment within their
+    iteration error."""
+    deltas = [math.radians(d) for d in (0.5, 1.2, 2.0)]
+    mg_cfg = CfdConfig(grid="coarse", steady_max_iter=200, multigrid_levels=4, subiter_max=20)
+    start = CfdStepper(mg_cfg)
+    state0 = start.get_state()
+    for delta in deltas:
+        start.advance(delta)
+        assert start.last_step.drop_orders >= 2.0
+    tight = {"subiter_drop": 6.0, "steady_max_iter": 200}
+    runs = {}
+    for name, cfg in {
+        "mg": CfdConfig(grid="coarse", multigrid_levels=4, subiter_max=60, **tight),
+        "single": CfdConfig(grid="coarse", subiter_max=200, **tight),
+    }.items():
+        st = CfdStepper(cfg, steady=False)
+        st.set_state(state0)
+        for delta in deltas[:2]:
+            st.advance(delta)
+        runs[name] = st
+    assert runs["mg"].last_step.drop_orders >= 3.0
+    assert runs["mg"].last_step.drop_orders > runs["single"].last_step.drop_orders + 0.5
+    assert abs(runs["mg"].loads.CMH - runs["single"].loads.CMH) < 1e-5
