@@ -261,3 +261,18 @@ def test_dual_time_cycles_reach_two_orders_in_20_and_beyond_the_single_grid() ->
     assert runs["mg"].last_step.drop_orders >= 3.0
     assert runs["mg"].last_step.drop_orders > runs["single"].last_step.drop_orders + 0.5
     assert abs(runs["mg"].loads.CMH - runs["single"].loads.CMH) < 1e-5
+
+
+def test_multigrid_checkpoint_restart_is_bit_identical(tmp_path) -> None:
+    """The coarse levels hold no state a restart needs: they follow the fine nodes and state
+    in every cycle, so a checkpointed multigrid run resumes bit-identically."""
+    cfg = CfdConfig(grid="coarse", steady_max_iter=20, multigrid_levels=3, subiter_max=4)
+    st = CfdStepper(cfg)
+    st.advance(math.radians(1.0))
+    path = tmp_path / "mg.h5"
+    st.save_checkpoint(path)
+    ref = [st.advance(math.radians(d)).CMH for d in (1.5, 2.0)]
+    restored = CfdStepper.from_checkpoint(path)
+    assert restored.config.multigrid_levels == 3
+    assert [restored.advance(math.radians(d)).CMH for d in (1.5, 2.0)] == ref
+    np.testing.assert_array_equal(restored.q, st.q)
