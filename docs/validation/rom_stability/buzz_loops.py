@@ -54,9 +54,9 @@ def describe(t: np.ndarray, delta: np.ndarray, delta_0: float) -> dict:
 def rom_loop(model: Path, start: int) -> Path:
     out = OUT / f"rom_{model.stem}_d{start}.h5"
     if not out.is_file():
-        cmd = ["buzzsim", "cosim", "--aero", "rom", "--rom", str(model), "--rom-native",
-               "--mach", "0.82", "--delta-start", str(start), "--t-end", "0.3", "-o", str(out)]
-        subprocess.run(cmd, check=False, capture_output=True)  # fmt: skip
+        case = ["--mach", "0.82", "--delta-start", str(start), "--t-end", "0.3", "-o", str(out)]
+        cmd = ["buzzsim", "cosim", "--aero", "rom", "--rom", str(model), "--rom-native", *case]
+        subprocess.run(cmd, check=False, capture_output=True)
     return out
 
 

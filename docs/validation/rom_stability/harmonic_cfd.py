@@ -138,9 +138,9 @@ def harmonic_run(
             g[key] = hist[key]
         g["t"].attrs["unit"] = "s"
         g["delta"].attrs["unit"] = "rad"
-        attrs = {"k": k, "amplitude": amp, "delta_0": d0, "periods": periods,
-                 "subiter_max": subiter, "wall_s": wall, "u_inf": cfg.u_inf, "c_ref": 1.0}
-        f.attrs.update(attrs)  # fmt: skip
+        attrs = dict(k=k, amplitude=amp, delta_0=d0, periods=periods, subiter_max=subiter)
+        attrs.update(wall_s=wall, u_inf=cfg.u_inf, c_ref=1.0)
+        f.attrs.update(attrs)
         write_provenance(f, {"cfd": cfg.as_dict(), "motion": {"kind": "harmonic", **attrs}})
 
     _replace_h5(path, write)
