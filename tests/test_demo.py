@@ -77,3 +77,20 @@ def test_shipped_model_demo(tmp_path):
     with h5py.File(tmp_path / "demo.h5") as f:
         assert f.attrs["status"] == "completed"
         assert f["time"].shape == (1001,)
+
+
+def test_demo_says_how_its_rom_compares_with_the_cfd_on_the_work_per_cycle(tmp_path) -> None:
+    """The shipped model comes with its work-per-cycle table against its CFD (issue 19)."""
+    import json
+
+    import h5py
+
+    from cosim.cli.demo_cli import _stability_line
+    from rom.data import default_model_path, default_stability_path
+
+    with h5py.File(default_stability_path(), "r") as f:
+        summary = json.loads(f.attrs["summary"])
+        assert f["W_cfd"].shape[0] == summary["n_rows"] >= 19
+    line = _stability_line(default_model_path())
+    assert f"verdict at {summary['n_same_verdict']} of {summary['n_significant']}" in line
+    assert "buzzsim rom stability" in _stability_line(tmp_path / "mine.h5")

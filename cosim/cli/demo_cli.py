@@ -15,6 +15,33 @@ from typing import Annotated
 import typer
 
 
+def _stability_line(model: Path) -> str:
+    """How the ROM compares with its CFD on the aerodynamic work per cycle (the shipped
+    table of `scripts/ship_stability_rom.py`; a user's model: how to measure it)."""
+    import json
+
+    import h5py
+
+    from rom.data import default_model_path, default_stability_path
+    from rom.errors import RomFileError
+
+    try:
+        shipped = model.resolve() == default_model_path().resolve()
+        table = default_stability_path() if shipped else None
+    except RomFileError:
+        table = None
+    if table is None:
+        return f"stability against the CFD: measure it with `buzzsim rom stability {model} RUNS`"
+    with h5py.File(table, "r") as f:
+        s = json.loads(f.attrs["summary"])
+    return (
+        f"this ROM against its CFD on the work per cycle W (forced harmonic runs, k 0.3-0.8, "
+        f"+-0.5-6 deg): the CFD's growth/decay verdict at {s['n_same_verdict']} of "
+        f"{s['n_significant']} points, W within {100 * s['tolerance']:.0f} % at {s['n_within']} "
+        f"(worst {100 * s['max_abs_rel_error']:.0f} %): docs/validation/rom_stability.md"
+    )
+
+
 def app(
     output_dir: Annotated[
         Path, typer.Option("-o", "--output-dir", help="Folder for the FMUs and results.")
@@ -75,8 +102,9 @@ def app(
             f"[yellow]The oscillation grows: |delta| leaves the ROM's training range (+-"
             f"{math.degrees(demo.delta_range):.1f} deg) at t = {demo.left_range_at:.3f} s"
             "[/yellow]; the numbers above are those of the oscillation up to there (a ROM does "
-            "not extrapolate). CFD against ROM for this case: docs/validation/paper.md."
+            "not extrapolate). CFD against ROM for this case: docs/validation/rom_stability.md."
         )
+    console.print(_stability_line(demo.model))
     console.print(
         f"model {demo.model}; FMUs built in {demo.build_time:.1f} s, co-simulation "
         f"{demo.run_time:.1f} s ({demo.status})"

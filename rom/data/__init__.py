@@ -14,10 +14,14 @@ from pathlib import Path
 from rom.errors import RomFileError
 
 DATA_DIR = Path(__file__).resolve().parent
-#: the trained NFM-MLP ensemble (M 0.82, alpha -1 deg, delta within +-12 deg)
+#: the trained NFM-MLP ensemble (M 0.82, alpha -1 deg, delta within 1.3 +- 6 deg)
 DEFAULT_MODEL = "buzzsim_default_rom.h5"
-#: the forced-motion CFD history (APRBS) it was trained on
-DEFAULT_TRAINING_DATA = "cfd_aprbs_m082.h5"
+#: the forced-motion CFD history (chirps about the equilibrium) it was trained on
+DEFAULT_TRAINING_DATA = "cfd_chirp6_m082.h5"
+#: its aerodynamic work per cycle against the CFD's on forced harmonic runs (`rom.stability`)
+DEFAULT_STABILITY = "buzzsim_default_rom_stability.h5"
+#: the paper's APRBS training CFD (+-12 deg) at M 0.82, the earlier default's data
+APRBS_TRAINING_DATA = "cfd_aprbs_m082.h5"
 
 
 def _shipped(name: str, what: str) -> Path:
@@ -39,3 +43,8 @@ def default_model_path() -> Path:
 def default_training_data_path() -> Path:
     """Path of the CFD history (HDF5, group ``history``) the default ROM was trained on."""
     return _shipped(DEFAULT_TRAINING_DATA, "ROM training data")
+
+
+def default_stability_path() -> Path:
+    """Path of the default ROM's work-per-cycle table against its CFD (`rom.stability`)."""
+    return _shipped(DEFAULT_STABILITY, "ROM stability table")

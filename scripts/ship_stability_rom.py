@@ -1,0 +1,49 @@
+"""Ship the ROM trained with the recipe that gives its CFD's buzz stability as the default.
+
+    python3 scripts/ship_stability_rom.py          # ~3 min on one core
+
+The recipe of docs/validation/rom_stability.md (issue 19): six linear chirps of k 0.2..1.0 about
+the free aileron's equilibrium (delta_0 = 1.339 deg; amplitudes 0.5, 1, 2, 3, 4, 6 deg, 6000
+steps of Euler CFD, M 0.82, alpha -1 deg, coarse grid; `rom.signals.chirp_signal` makes the
+same signal, `buzzsim signal chirp`), m = n = 15 delays, 10 members. Writes into rom/data/
+
+* ``cfd_chirp6_m082.h5``: that CFD history (a copy of the validation run's file);
+* ``buzzsim_default_rom.h5``: the model with its training record (`rom.validity`);
+* ``buzzsim_default_rom_stability.h5``: the aerodynamic work per cycle of model and CFD on the
+  20 forced harmonic runs of docs/validation/rom_stability/harmonic (`rom.stability`), whose
+  ``summary`` attribute `buzzsim demo` prints.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from rom.data import DATA_DIR, DEFAULT_MODEL, DEFAULT_STABILITY, DEFAULT_TRAINING_DATA
+from rom.stability import evaluate_files, summarize
+from rom.workflows import train_file
+
+ROOT = Path(__file__).resolve().parents[1]
+VALIDATION = ROOT / "docs" / "validation" / "rom_stability"
+TRAINING = VALIDATION / "training" / "train_chirp6.h5"
+RECIPE = {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10, "random_state": 0}
+
+
+def main() -> None:
+    data = DATA_DIR / DEFAULT_TRAINING_DATA
+    shutil.copyfile(TRAINING, data)
+    model = DATA_DIR / DEFAULT_MODEL
+    train_file([data], model, overwrite=True, **RECIPE)
+    runs = sorted(p for p in (VALIDATION / "harmonic").glob("harmonic_k*_A*.h5")
+                  if "_s60" not in p.name)  # fmt: skip
+    rows = evaluate_files(model, runs, table_path=DATA_DIR / DEFAULT_STABILITY)
+    s = summarize(rows)
+    print(
+        f"wrote {data.name}, {model.name}, {DEFAULT_STABILITY}: growth/decay verdict of the CFD "
+        f"at {s.n_same_verdict} of {s.n_significant} harmonic points, W within "
+        f"{100 * s.tolerance:.0f} % at {s.n_within} (worst {100 * s.max_abs_rel_error:.0f} %)"
+    )
+
+
+if __name__ == "__main__":
+    main()
