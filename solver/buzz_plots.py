@@ -62,7 +62,8 @@ def plot_buzz(
             ax.legend(loc="upper right", fontsize=8)
     for ax in axes[:, 0]:
         if analysis is not None:
-            ax.axvspan(start, time[-1], color="0.92", zorder=0)
+            ax.axvspan(start, time[-1], color="0.92", zorder=0, label="analysis window")
+            ax.legend(loc="upper left", fontsize=8)
         ax.grid(alpha=0.3)
     if title:
         fig.suptitle(title)
