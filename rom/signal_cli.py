@@ -1,6 +1,7 @@
 """`buzzsim signal`: training signals designed for a case, and the spring they are designed from.
 
     buzzsim signal spring --mach 0.81 --inertia 0.8            # two steady CFD runs, ~1 min
+    buzzsim signal chirp --center 1.3 --steps 6000 -o chirp.csv  # the stability recipe
     buzzsim signal aprbs --buzz-k 0.45 --steps 6000 -o aprbs.csv
     buzzsim cfd forced --signal aprbs.csv --t-end 3.0 --mach 0.81 -o train.h5
 
@@ -160,8 +161,12 @@ def spring(
         _fail(err)
     fs = cfg.freestream()
     slope = (cmh[1] - cmh[0]) / math.radians(2 * step)
+    # the free aileron's equilibrium (k = 0): C_MH = 0 on the secant through the two runs
+    equilibrium = center - step - math.degrees(cmh[0] / slope) if slope else math.nan
     omega2 = (stiffness - fs.q_inf * fs.c_ref**2 * slope) / inertia
     typer.echo(f"spring dC_MH/d delta = {slope:+.4f} per rad at {center:g} deg")
+    if stiffness == 0 and math.isfinite(equilibrium):
+        typer.echo(f"equilibrium (C_MH = 0 on the secant): delta = {equilibrium:+.2f} deg")
     if not omega2 > 0:
         typer.echo("no quasi-steady oscillation: the spring is not restoring (omega^2 <= 0)")
         raise typer.Exit(code=1)
@@ -170,5 +175,7 @@ def spring(
     typer.echo(
         f"quasi-steady buzz: f = {omega / (2 * math.pi):.2f} Hz, k = {k_red:.3f} "
         f"(I_H {inertia:g}, q_inf {fs.q_inf:.0f} Pa)\n"
-        f"next: buzzsim signal aprbs --buzz-k {k_red:.3f} --center {center:g} -o aprbs.csv"
+        f"next: buzzsim signal chirp --center {equilibrium if stiffness == 0 else center:.2f} "
+        "-o chirp.csv   (or signal aprbs --buzz-k "
+        f"{k_red:.3f})"
     )

@@ -42,14 +42,15 @@ def test_aprbs_csv_has_the_designed_levels_holds_and_rate(tmp_path) -> None:
 
 
 def test_spring_gives_the_quasi_steady_frequency_of_eq_4(monkeypatch) -> None:
-    """With C_MH = -a delta the free aileron oscillates at omega^2 = q c^2 a / I_H."""
+    """With C_MH = -a (delta - 1.3 deg) the free aileron rests at 1.3 deg and oscillates at
+    omega^2 = q c^2 a / I_H."""
     import solver.stepper as stepper
 
     a = 0.5
 
     class LinearSpring:
         def __init__(self, cfg) -> None:
-            self.loads = type("Loads", (), {"CMH": -a * cfg.delta_start})()
+            self.loads = type("Loads", (), {"CMH": -a * (cfg.delta_start - math.radians(1.3))})()
             self.steady_result = type("Steady", (), {"history": [1.0, 1e-6]})()
 
     monkeypatch.setattr(stepper, "CfdStepper", LinearSpring)
@@ -59,6 +60,8 @@ def test_spring_gives_the_quasi_steady_frequency_of_eq_4(monkeypatch) -> None:
     k_expected = math.sqrt(fs.q_inf * a / 0.554) / fs.u_inf
     assert f"k = {k_expected:.3f}" in res.output
     assert "dC_MH/d delta = -0.5000" in res.output
+    assert "equilibrium (C_MH = 0 on the secant): delta = +1.30 deg" in res.output
+    assert "signal chirp --center 1.30" in res.output
 
 
 def test_rom_orders_finds_the_memory_of_a_known_system(tmp_path) -> None:
