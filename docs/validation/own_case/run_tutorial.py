@@ -42,27 +42,27 @@ RECIPES = {
 #: (step, command, output it makes): the README tutorial, steps 2-7 ("SIGNAL" and "TRAIN":
 #: the recipe's)
 STEPS = [
-    ("spring", "buzzsim signal spring --mach 0.81 --inertia 0.8", None),
+    ("spring", "buzzsim signal spring --mach {mach} --inertia {inertia}", None),
     "SIGNAL",
-    ("cfd_training", "buzzsim cfd forced --signal train.csv --t-end 3.0 --mach 0.81 --alpha -1 "
+    ("cfd_training", "buzzsim cfd forced --signal train.csv --t-end 3.0 --mach {mach} --alpha -1 "
      "--grid coarse -o train_m081.h5", "train_m081.h5"),
     ("orders", "buzzsim rom orders train_m081.h5", None),
     "TRAIN",
     ("rom_info", "buzzsim rom info rom_m081.h5", None),
     ("rom_evaluate", "buzzsim rom evaluate rom_m081.h5 train_m081.h5", None),
     ("harmonic_A1", "buzzsim cfd forced --signal harmonic --k {k} --delta-min {eq_m1} "
-     "--delta-max {eq_p1} --periods 4 --mach 0.81 -o harm_A1.h5", "harm_A1.h5"),
+     "--delta-max {eq_p1} --periods 4 --mach {mach} -o harm_A1.h5", "harm_A1.h5"),
     ("harmonic_A3", "buzzsim cfd forced --signal harmonic --k {k} --delta-min {eq_m3} "
-     "--delta-max {eq_p3} --periods 4 --mach 0.81 -o harm_A3.h5", "harm_A3.h5"),
+     "--delta-max {eq_p3} --periods 4 --mach {mach} -o harm_A3.h5", "harm_A3.h5"),
     ("stability", "buzzsim rom stability rom_m081.h5 harm_A1.h5 harm_A3.h5 --markdown "
      "stability.md", "stability.md"),
     ("fmu_build", "buzzsim fmu build rom --model rom_m081.h5 -o rom_m081.fmu", "rom_m081.fmu"),
-    ("cosim_rom", "buzzsim cosim --aero rom --rom rom_m081.fmu --mach 0.81 --inertia 0.8 "
-     "--delta-start 2 --t-end 0.5 -o buzz_rom.h5 --no-progress", "buzz_rom.h5"),
-    ("cosim_cfd", "buzzsim cosim --aero cfd --grid coarse --mach 0.81 --inertia 0.8 "
-     "--delta-start 2 --t-end 0.5 -o buzz_cfd.h5 --no-progress", "buzz_cfd.h5"),
-    ("cfd_free", "buzzsim cfd free --mach 0.81 --inertia 0.8 --delta-start 2 --t-end 0.5 "
-     "-o buzz_mono.h5", "buzz_mono.h5"),
+    ("cosim_rom", "buzzsim cosim --aero rom --rom rom_m081.fmu --mach {mach} --inertia {inertia} "
+     "--delta-start {dstart} --t-end 0.5 -o buzz_rom.h5 --no-progress", "buzz_rom.h5"),
+    ("cosim_cfd", "buzzsim cosim --aero cfd --grid coarse --mach {mach} --inertia {inertia} "
+     "--delta-start {dstart} --t-end 0.5 -o buzz_cfd.h5 --no-progress", "buzz_cfd.h5"),
+    ("cfd_free", "buzzsim cfd free --mach {mach} --inertia {inertia} --delta-start {dstart} "
+     "--t-end 0.5 -o buzz_mono.h5", "buzz_mono.h5"),
 ]  # fmt: skip
 
 #: lines of a command's output that carry its results
@@ -88,10 +88,16 @@ def run_step(run: Path, step: str, command: str) -> tuple[float, int, str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("recipe", choices=sorted(RECIPES))
-    recipe = parser.parse_args().recipe
-    run = HERE / f"run_{recipe}"
+    parser.add_argument("--mach", default="0.81", help="another case than the tutorial's")
+    parser.add_argument("--inertia", default="0.8")
+    parser.add_argument("--delta-start", default="2")
+    parser.add_argument("--folder", type=Path, help="default: run_<recipe> here")
+    args = parser.parse_args()
+    recipe = args.recipe
+    run = args.folder or HERE / f"run_{recipe}"
     run.mkdir(parents=True, exist_ok=True)
-    values: dict[str, str] = {"k": "0.45", "m": "1", "n": "7", "eq": "1.34"}
+    values: dict[str, str] = {"k": "0.45", "m": "1", "n": "7", "eq": "1.34", "mach": args.mach,
+                              "inertia": args.inertia, "dstart": args.delta_start}  # fmt: skip
     signal_step, train_step = RECIPES[recipe]
     steps = [signal_step if s == "SIGNAL" else train_step if s == "TRAIN" else s for s in STEPS]
     rows = []
@@ -103,6 +109,7 @@ def main() -> None:
         log = run / f"{step}.log"
         if (product is None or (run / product).exists()) and log.is_file():
             text = log.read_text()
+            command = text.splitlines()[0].removeprefix("$ ")  # as it was run
             wall = float(re.search(r"# rc -?\d+, ([0-9.]+) s", text).group(1))
             rc = int(re.search(r"# rc (-?\d+)", text).group(1))
         else:
@@ -113,12 +120,14 @@ def main() -> None:
             values["eq"] = f"{float(m.group(1)):.2f}"
         if step == "orders" and (m := re.search(r"m = (\d+) \(input\), n = (\d+)", text)):
             values["m"], values["n"] = m.groups()
-        lines = [ln.strip() for ln in text.splitlines() if RESULT_LINE.search(ln)]
+        lines = [ln.strip() for ln in text.splitlines()
+                 if RESULT_LINE.search(ln) and not ln.startswith(("$ ", "# rc"))]  # fmt: skip
         rows.append((step, command, wall, rc, lines[:8]))
         print(f"{step}: rc {rc}, {wall:.1f} s", flush=True)
     load = os.getloadavg()
     (run / "report.md").write_text(section(recipe, rows, load))
-    write_report()
+    if args.folder is None:
+        write_report()
 
 
 def section(recipe: str, rows, load) -> str:
