@@ -29,6 +29,20 @@ app = typer.Typer(
 )
 
 
+def _write_signal(output: Path, delta, dt: float):
+    """The ``t,delta_deg`` CSV of `buzzsim cfd forced --signal` (through a temporary file);
+    returns the times t_k = k dt."""
+    import numpy as np
+
+    from solver.files import atomic_path
+
+    t = np.arange(delta.size) * dt
+    with atomic_path(output) as tmp:
+        np.savetxt(tmp, np.column_stack([t, np.degrees(delta)]), delimiter=",",
+                   header="t,delta_deg", comments="", fmt="%.10g")  # fmt: skip
+    return t
+
+
 def _fail(err: Exception) -> None:
     typer.echo(f"Error: {err}", err=True)
     raise typer.Exit(code=2) from None
@@ -53,12 +67,11 @@ def aprbs(
 
     The defaults are the paper's case (k 0.76: holds 15..122 steps, +-12 deg); give your
     case's k (`buzzsim signal spring`) so the holds follow its period."""
-    import numpy as np
 
     from rom.errors import RomInputError
     from rom.signals import holds_for_buzz, training_signal
     from solver.errors import ConfigError
-    from solver.files import atomic_path, check_outputs
+    from solver.files import check_outputs
 
     try:
         check_outputs([output], overwrite=overwrite)
@@ -69,10 +82,7 @@ def aprbs(
         )  # fmt: skip
     except (RomInputError, ConfigError) as err:
         _fail(err)
-    t = np.arange(delta.size) * dt
-    with atomic_path(output) as tmp:
-        np.savetxt(tmp, np.column_stack([t, np.degrees(delta)]), delimiter=",",
-                   header="t,delta_deg", comments="", fmt="%.10g")  # fmt: skip
+    t = _write_signal(output, delta, dt)
     typer.echo(
         f"wrote {output}: {delta.size} samples, t_end = {t[-1]:g} s; levels {center - delta_max:g}"
         f"..{center + delta_max:g} deg, holds {min_hold}..{max_hold} steps after {start_hold} "
@@ -99,12 +109,11 @@ def chirp(
 ) -> None:
     """Linear chirps in k of growing amplitude about the equilibrium (`rom.signals.
     chirp_signal`): the training signal that gives the ROM the CFD's work per cycle."""
-    import numpy as np
 
     from rom.errors import RomInputError
     from rom.signals import chirp_signal
     from solver.errors import ConfigError
-    from solver.files import atomic_path, check_outputs
+    from solver.files import check_outputs
 
     try:
         amps = tuple(float(a) for a in amplitudes.split(",") if a.strip())
@@ -117,10 +126,7 @@ def chirp(
         _fail(ValueError(f"--amplitudes {amplitudes!r}: expected numbers like '0.5,1,3,6'"))
     except (RomInputError, ConfigError) as err:
         _fail(err)
-    t = np.arange(delta.size) * dt
-    with atomic_path(output) as tmp:
-        np.savetxt(tmp, np.column_stack([t, np.degrees(delta)]), delimiter=",",
-                   header="t,delta_deg", comments="", fmt="%.10g")  # fmt: skip
+    t = _write_signal(output, delta, dt)
     typer.echo(
         f"wrote {output}: {delta.size} samples, t_end = {t[-1]:g} s; {len(amps)} sweeps of k "
         f"{k_min:g}..{k_max:g} at {', '.join(f'{a:g}' for a in amps)} deg about {center:g} deg"
