@@ -123,14 +123,6 @@ class TrainingRecord:
                 f"(+-{tolerance:g}); train one at this Mach number or pick its Mach"
             )
 
-    def first_invalid(self, delta: np.ndarray) -> int | None:
-        """Index of the first sample with |delta| beyond the trained range (None if none or
-        no range is recorded)."""
-        if self.delta_max is None:
-            return None
-        outside = np.flatnonzero(~(np.abs(np.asarray(delta, dtype=float)) <= self.delta_max))
-        return int(outside[0]) if outside.size else None
-
     def describe(self) -> list[str]:
         """Lines for `buzzsim rom info`."""
         if self.delta_max is None and self.mach_range is None:

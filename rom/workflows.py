@@ -115,11 +115,11 @@ def train_file(
     existing ``output`` is refused unless ``overwrite``, one that is a training file always;
     output and checkpoint are locked while training (`solver.files`).
     """
-    from solver.files import OutputLock, check_outputs
+    from solver.files import claim_outputs
 
     output = Path(output)
     checkpoint = Path(checkpoint) if checkpoint is not None else None
-    check_outputs(
+    claim = claim_outputs(
         [output, checkpoint], inputs=data, overwrite=overwrite, replaceable=[checkpoint]
     )
     histories = [read_history(p) for p in data]
@@ -148,7 +148,7 @@ def train_file(
         random_state=random_state,
         n_jobs=n_jobs,
     )
-    with OutputLock([output, checkpoint]):
+    with claim:
         model.fit(
             [h.delta for h in histories],
             [h.cmh for h in histories],

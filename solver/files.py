@@ -13,6 +13,8 @@ Every command that writes results follows the same four rules, all kept here:
    with `os.replace`, so a crash, ``kill -9``, a full disk or a reader holding the old file
    leaves the old file whole.
 4. Every refusal or failed write is an `OutputError` (a `ConfigError`) naming the file and why.
+
+`claim_outputs` applies rules 1 and 2 to the same files: the one call a run makes first.
 """
 
 from __future__ import annotations
@@ -164,10 +166,10 @@ class OutputLock:
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
 
-    def __enter__(self) -> OutputLock:
+    def acquire(self) -> OutputLock:
+        """Take every lock or none (OutputError naming the file held elsewhere)."""
         from filelock import Timeout
 
-        taken = []
         try:
             for path, lock in zip(self.paths, self._locks, strict=True):
                 try:
@@ -183,20 +185,39 @@ class OutputLock:
                     raise OutputError(
                         f"cannot lock {str(path)!r}: {exc.strerror or exc}"
                     ) from None
-                taken.append(lock)
         except BaseException:
-            for lock in reversed(taken):
-                lock.release()
+            self.release()
             raise
         return self
 
-    def __exit__(self, *exc: object) -> None:
+    def release(self) -> None:
+        """Release the locks held (their lock files removed)."""
         for path, lock in reversed(list(zip(self.paths, self._locks, strict=True))):
             if lock.is_locked:
                 # unlinked while still held: a process that opened it meanwhile finds the
                 # inode gone after its flock and takes a fresh file (filelock's protocol)
                 lock_path(path).unlink(missing_ok=True)
                 lock.release()
+
+    def __enter__(self) -> OutputLock:
+        return self.acquire()
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+def claim_outputs(
+    outputs: Iterable[str | Path | None],
+    *,
+    inputs: Iterable[str | Path | None] = (),
+    overwrite: bool = False,
+    replaceable: Iterable[str | Path | None] = (),
+) -> OutputLock:
+    """Rules 1 and 2 together: `check_outputs` now, and the (not yet taken) `OutputLock` on
+    the same files, to hold for the run (``with claim_outputs([...]): run()``)."""
+    outputs = list(outputs)
+    check_outputs(outputs, inputs=inputs, overwrite=overwrite, replaceable=replaceable)
+    return OutputLock(outputs)
 
 
 def _holder(lock_file: Path) -> str:

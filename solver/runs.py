@@ -34,7 +34,7 @@ import numpy as np
 
 from solver.aeroelastic import FreeAileron
 from solver.errors import ConfigError, DivergenceError
-from solver.files import OutputLock, atomic_path, check_outputs
+from solver.files import OutputLock, atomic_path, claim_outputs
 from solver.loads import surface_cp
 from solver.provenance import write_provenance
 from solver.stepper import CfdConfig, CfdStepper
@@ -77,6 +77,15 @@ class _History:
                 self.rows[k] = [float(v) for v in data[f"history_{k}"]]
             if "steady_residual" in data:
                 self.steady_residual = np.asarray(data["steady_residual"], dtype=float)
+
+    @classmethod
+    def of_steady_start(cls, st: CfdStepper) -> _History:
+        """The record of a run that has just solved its steady start: that sample at t_0 and
+        the steady residual history."""
+        history = cls()
+        history.add(st)
+        history.steady_residual = np.asarray(st.steady_result.history, dtype=float)
+        return history
 
     def add(self, st: CfdStepper, subiterations: int = 0, drop: float = 0.0) -> None:
         loads = st.loads
@@ -155,11 +164,10 @@ def run_steady(
     checkpoint ``output.with_suffix('.checkpoint.h5')`` (a start for unsteady runs or, through
     `prolong`, for the next grid level); returns the stepper. `initial_state` (conserved, the
     grid's cell shape) replaces the free-stream start. An existing output or checkpoint is
-    refused unless `overwrite` (`solver.files.check_outputs`)."""
+    refused unless `overwrite` (`solver.files.claim_outputs`)."""
     output = Path(output)
     checkpoint = _checkpoint_path(output, None)
-    check_outputs([output, checkpoint], overwrite=overwrite)
-    with OutputLock([output, checkpoint]):
+    with claim_outputs([output, checkpoint], overwrite=overwrite):
         return _steady(config, output, checkpoint, initial_state, progress)
 
 
@@ -185,9 +193,7 @@ def _steady(
             )
         st.q[...] = initial_state
     st.solve_steady(callback=callback)
-    history = _History()
-    history.add(st)
-    history.steady_residual = np.asarray(st.steady_result.history, dtype=float)
+    history = _History.of_steady_start(st)
     write_results(output, st, history, {"kind": "steady", "sequenced": initial_state is not None})
     st.save_checkpoint(checkpoint, history.as_extra())
     return st
@@ -258,9 +264,7 @@ def _start(
 
     st = CfdStepper(config, steady=False)
     st.solve_steady(callback=callback)
-    history = _History()
-    history.add(st)
-    history.steady_residual = np.asarray(st.steady_result.history, dtype=float)
+    history = _History.of_steady_start(st)
     return st, history, {}
 
 
@@ -312,17 +316,18 @@ def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def _prepare_outputs(
+def _claim_outputs(
     config: CfdConfig,
     run: dict[str, Any],
     output: Path,
     checkpoint: Path,
     resume: str | Path | None,
     overwrite: bool,
-) -> None:
+) -> OutputLock:
     """Before any computing: a resumed checkpoint must be of the same case (every setting
-    that changes the result), and the outputs may and can be written (`check_outputs`: on a
-    resume the checkpoint, and the results file of the same case, may be replaced)."""
+    that changes the result), and the outputs may and can be written (`claim_outputs`: on a
+    resume the checkpoint, and the results file of the same case, may be replaced); returns
+    their lock, to hold for the run."""
     replaceable: list[Path] = []
     if resume is not None:
         recorded_config, recorded_run = _recorded_case(Path(resume))
@@ -336,7 +341,7 @@ def _prepare_outputs(
         replaceable = [checkpoint, Path(resume)]
         if _results_config(output) == recorded_config:
             replaceable.append(output)
-    check_outputs([output, checkpoint], overwrite=overwrite, replaceable=replaceable)
+    return claim_outputs([output, checkpoint], overwrite=overwrite, replaceable=replaceable)
 
 
 def _results_config(path: Path) -> dict[str, Any] | None:
@@ -379,8 +384,7 @@ def run_forced(
     config = dataclasses.replace(config, delta_start=float(motion.delta(0.0)))
     run = {"kind": "forced", "motion": _describe(motion), "t_end": t_end}
     checkpoint = _checkpoint_path(output, checkpoint)
-    _prepare_outputs(config, run, output, checkpoint, resume, overwrite)
-    with OutputLock([output, checkpoint]):
+    with _claim_outputs(config, run, output, checkpoint, resume, overwrite):
         st, history, _ = _start(config, resume, progress)
 
         def step() -> None:
@@ -423,8 +427,7 @@ def run_free(
         "q_inf": fs.q_inf,
     }
     checkpoint = _checkpoint_path(output, checkpoint)
-    _prepare_outputs(config, run, output, checkpoint, resume, overwrite)
-    with OutputLock([output, checkpoint]):
+    with _claim_outputs(config, run, output, checkpoint, resume, overwrite):
         st, history, extra = _start(config, resume, progress)
         aileron = FreeAileron(
             inertia=inertia, stiffness=stiffness, delta_start=st.config.delta_start,

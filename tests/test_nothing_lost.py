@@ -393,3 +393,13 @@ def test_lock_files_are_removed_after_a_run(small_rom, tmp_path) -> None:
                     "--t-end", "0.01", "-o", out, "--no-progress"]).exit_code == 0  # fmt: skip
     time.sleep(0.05)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.csv", "run.h5", "run.png"]
+
+
+def test_a_refused_lock_leaves_no_lock_file_of_the_outputs_it_had_taken(tmp_path) -> None:
+    from solver.files import OutputError, OutputLock, lock_path
+
+    first, second = tmp_path / "run.h5", tmp_path / "run.ckpt.h5"
+    with OutputLock([second]):  # another run holds the checkpoint
+        with pytest.raises(OutputError, match="another process"):
+            OutputLock([first, second]).acquire()
+        assert not lock_path(first).exists()

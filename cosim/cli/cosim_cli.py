@@ -243,22 +243,22 @@ def _guarded_outputs(
     overwrite: bool,
     replaceable: list[Path | None],
 ) -> Iterator[None]:
-    """Check the outputs before the run (`solver.files.check_outputs`) and lock them while it
-    lasts; a refusal is one error line and exit code 2."""
+    """Check the outputs before the run and lock them while it lasts
+    (`solver.files.claim_outputs`); a refusal is one error line and exit code 2."""
     from solver.errors import ConfigError
-    from solver.files import OutputLock, check_outputs
+    from solver.files import claim_outputs
 
     try:
-        check_outputs(outputs, inputs=inputs, overwrite=overwrite, replaceable=replaceable)
-        lock = OutputLock(outputs)
-        lock.__enter__()
+        lock = claim_outputs(
+            outputs, inputs=inputs, overwrite=overwrite, replaceable=replaceable
+        ).acquire()
     except ConfigError as exc:
         _console().print(f"[red]error:[/red] {exc}")
         raise typer.Exit(code=2) from exc
     try:
         yield
     finally:
-        lock.__exit__(None, None, None)
+        lock.release()
 
 
 @app.command("run")
