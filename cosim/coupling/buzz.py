@@ -190,10 +190,11 @@ def run_buzz(
     result.settings["freestream"] = freestream.as_dict()
     if not mach_valid:
         result.valid_points = 0
-        result.message = (
+        note = (
             f"mach={mach!r} is outside the ROM's training record {training.mach_range}: "
             "the whole result is invalid"
         )
+        result.message = f"{note}; {result.message}" if result.message else note
     return result
 
 

@@ -163,6 +163,11 @@ class CosimResult:
     def __getitem__(self, name: str) -> np.ndarray:
         return self.values[name]
 
+    @property
+    def n_valid(self) -> int:
+        """The leading points within the operating range (all when `valid_points` is None)."""
+        return len(self.time) if self.valid_points is None else self.valid_points
+
 
 def _split(ref: str) -> tuple[str, str]:
     fmu, _, variable = ref.partition(".")

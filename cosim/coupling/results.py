@@ -89,10 +89,7 @@ def read_hdf5(path: str | Path) -> CosimResult:
 
 def valid_mask(result: CosimResult) -> np.ndarray:
     """True for the points within the loop's operating range (`CosimResult.valid_points`)."""
-    mask = np.ones(len(result.time), dtype=bool)
-    if result.valid_points is not None:
-        mask[result.valid_points :] = False
-    return mask
+    return np.arange(len(result.time)) < result.n_valid
 
 
 def _valid_points(valid: np.ndarray) -> int | None:

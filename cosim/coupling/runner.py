@@ -29,7 +29,7 @@ def analyze_result(
     """Buzz analysis of two recorded variables over the valid points of the run (None if
     fewer than `MIN_ANALYSIS_POINTS` are valid). A run cut short by leaving its operating range
     is analysed whole (transient 0): its second half alone would hide how it got there."""
-    n = len(result.time) if result.valid_points is None else result.valid_points
+    n = result.n_valid
     if n < MIN_ANALYSIS_POINTS:
         return None
     return analyze_buzz(
@@ -63,7 +63,7 @@ def save_outputs(
     if csv:
         written.append(results.write_csv(result, csv))
     plottable = delta in result.values and c_mh in result.values
-    n = len(result.time) if result.valid_points is None else result.valid_points
+    n = result.n_valid
     if plot and plottable and n >= MIN_ANALYSIS_POINTS:
         from solver.buzz_plots import plot_buzz
 
