@@ -710,11 +710,40 @@ def solve_steady(
     DivergenceError (q is then the last state before the failing update is not kept: the
     caller's copy is needed to save it).
     """
-    res = np.zeros_like(q)
     solver = LuSgs(
         geo.shape, q.shape[2], omega=settings.omega, parallel=parallel, scheme=settings.implicit
     )
     zero = np.zeros(geo.shape)
+
+    def update(current: Residual, res: np.ndarray, it: int) -> None:
+        solver.update(q, res, current.w, geo, settings.cfl(it), zero, current.implicit_terms)
+
+    return pseudo_time_loop(
+        q, geo, op, settings, update,
+        messages=("the steady iteration diverged at iteration {it}", "steady iteration {it}"),
+        callback=callback, before_iteration=before_iteration,
+    )  # fmt: skip
+
+
+def pseudo_time_loop(
+    q: np.ndarray,
+    geo: FvGeometry,
+    op: Residual,
+    settings: PseudoTimeSettings,
+    update: Callable[[Residual, np.ndarray, int], None],
+    *,
+    messages: tuple[str, str],
+    callback: Callable[[int, float], None] | None = None,
+    before_iteration: Callable[[int], None] | None = None,
+) -> SteadyResult:
+    """The steady iteration shared by the single-grid and the multigrid solvers: residual of
+    `op` (first-order fluxes for the first `settings.first_order_iter` iterations), its density
+    RMS into the history, the stop at `settings.drop_orders` orders or `settings.max_iter`,
+    then ``update(residual operator, residual, iteration)`` moves q in place (an LU-SGS step,
+    a multigrid cycle). ``messages``: the divergence message and the state-check label of
+    iteration ``{it}``."""
+    diverged, label = messages
+    res = np.zeros_like(q)
     first_order = Residual(
         geo.shape, op.far, nvar=q.shape[2], limiter="first_order", entropy_fix=op.fix,
         parallel=op.parallel,
@@ -727,15 +756,15 @@ def solve_steady(
         current(q, geo, res)
         norm = density_rms(res, geo.vol)
         if not math.isfinite(norm):
-            raise DivergenceError(f"the steady iteration diverged at iteration {it}: residual NaN")
+            raise DivergenceError(diverged.format(it=it) + ": residual NaN")
         result.history.append(norm)
         result.iterations = it
         if callback is not None:
             callback(it, norm)
         if norm <= result.history[0] * 10.0 ** (-settings.drop_orders) or norm == 0.0:
             break
-        solver.update(q, res, current.w, geo, settings.cfl(it), zero, current.implicit_terms)
-        check_state(q, f"steady iteration {it}")
+        update(current, res, it)
+        check_state(q, label.format(it=it))
     return result
 
 

@@ -120,6 +120,7 @@ from solver.integrators import (
     apply_update,
     check_state,
     density_rms,
+    pseudo_time_loop,
 )
 from solver.residual import Residual
 from solver.state import GM1
@@ -614,30 +615,20 @@ def solve_steady_multigrid(
     fluxes and the stop at `settings.drop_orders` orders or `settings.max_iter` cycles as in
     `solver.integrators.solve_steady`, whose callbacks it takes). The history holds the
     fine-level density residual at the start of every cycle."""
-    res = np.zeros_like(q)
-    first_order = Residual(
-        geo.shape, op.far, nvar=q.shape[2], limiter="first_order", entropy_fix=op.fix,
-        parallel=op.parallel,
-    )  # fmt: skip
-    result = SteadyResult(iterations=0)
-    for it in range(settings.max_iter):
-        current = first_order if it < settings.first_order_iter else op
+
+    def before(it: int) -> None:
         if before_iteration is not None:
             before_iteration(it)
         mgrid.update_far_field()
-        current(q, geo, res)
-        norm = density_rms(res, geo.vol)
-        if not math.isfinite(norm):
-            raise DivergenceError(f"the multigrid iteration diverged at cycle {it}: residual NaN")
-        result.history.append(norm)
-        result.iterations = it
-        if callback is not None:
-            callback(it, norm)
-        if norm <= result.history[0] * 10.0 ** (-settings.drop_orders) or norm == 0.0:
-            break
+
+    def update(current: Residual, res: np.ndarray, it: int) -> None:
         mgrid.cycle(q, current, res, settings.cfl(it))
-        check_state(q, f"multigrid cycle {it}")
-    return result
+
+    return pseudo_time_loop(
+        q, geo, op, settings, update,
+        messages=("the multigrid iteration diverged at cycle {it}", "multigrid cycle {it}"),
+        callback=callback, before_iteration=before,
+    )  # fmt: skip
 
 
 class MultigridDualTime(DualTimeBdf2):
