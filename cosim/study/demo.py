@@ -86,6 +86,7 @@ def run_demo(
         parameters={"I_H": INERTIA, "k": 0.0, "q_inf": fs.q_inf, "c_ref": fs.c_ref},
     )
     built = time.perf_counter()
+    training = TrainingRecord.read(model_path)  # the record the FMU embeds: read once here
     result = run_buzz(
         rom_fmu,
         mach=DEMO_MACH,
@@ -94,10 +95,11 @@ def run_demo(
         inertia=INERTIA,
         hinge_fmu=hinge_fmu,
         on_step=on_step,
+        training=training,
         allow_extrapolation=True,
     )
     ran = time.perf_counter()
-    limit = TrainingRecord.read(model_path).delta_max
+    limit = training.delta_max
     analysis = analyze_result(result, delta="hinge.delta", c_mh="aero.C_MH", mach=DEMO_MACH)
     files = [rom_fmu, hinge_fmu]
     files += save_outputs(
