@@ -12,6 +12,18 @@ with a limited slope phi(a, b) from :data:`LIMITERS`:
     van_albada    (a (b^2 + e) + b (a^2 + e)) / (a^2 + b^2 + 2 e)  if a b > 0, else 0
     van_leer      (a |b| + |a| b) / (|a| + |b|)
     none          (a + b) / 2                                  (unlimited, Fromm)
+    van_albada_smooth
+                  (a (b^2 + E) + b (a^2 + E)) / (a^2 + b^2 + 2 E)   for all a, b
+
+van_albada_smooth is van Albada's limiter in the differentiable form of Anderson, Thomas &
+van Leer (AIAA J. 24(9), 1986, eq. 20): no switch to 0 where a b <= 0 (at an extremum it
+gives the small slope a b (a + b) / (a^2 + b^2)), and a threshold E = 1e-6 (free-stream
+units of the primitives squared: differences below ~1e-3 are reconstructed almost centrally)
+in place of the round-off guard e = 1e-12. Both matter for the dual-time sub-iterations:
+with van_albada the pseudo-time residual of the buzz case stalls near 1 order per physical
+step however many sub-iterations (a limit cycle of the limiter's switches in nearly uniform
+flow); with van_albada_smooth it falls 3.5-6 orders in 300 LU-SGS sub-iterations
+(measured in docs/validation/rom_stability/converged/README.md).
 
 Every phi is symmetric, phi(a, b) = phi(b, a), so the limited slope of a cell,
 s_c = phi(w_c - w_b, w_d - w_c), serves both of its faces on the line:
@@ -34,8 +46,10 @@ LIMITERS: dict[str, int] = {
     "van_albada": 2,
     "van_leer": 3,
     "none": 4,
+    "van_albada_smooth": 5,
 }
 VAN_ALBADA_EPS = 1e-12  # keeps van Albada smooth where both slopes vanish
+SMOOTH_EPS = 1e-6  # threshold E of van_albada_smooth (module docstring)
 
 
 def limiter_id(name: str) -> int:
@@ -56,6 +70,10 @@ def limited_slope(a: float, b: float, lim: int) -> float:
         return 0.0
     if lim == 4:
         return 0.5 * (a + b)
+    if lim == 5:
+        return (a * (b * b + SMOOTH_EPS) + b * (a * a + SMOOTH_EPS)) / (
+            a * a + b * b + 2.0 * SMOOTH_EPS
+        )
     ab = a * b
     if lim == 2:
         s = (a * (b * b + VAN_ALBADA_EPS) + b * (a * a + VAN_ALBADA_EPS)) / (

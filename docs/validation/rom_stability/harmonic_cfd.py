@@ -18,7 +18,11 @@ Resumable: a finished run is skipped; a run in progress checkpoints every 100 st
 file is written to a temporary name and renamed (os.replace).
 
     NUMBA_NUM_THREADS=1 python docs/validation/rom_stability/harmonic_cfd.py \
-        [--k 0.3 0.45 0.6 0.8] [--amp 0.5 1 2 3 6] [--periods 4] [--subiter 30]
+        [--k 0.3 0.45 0.6 0.8] [--amp 0.5 1 2 3 6] [--periods 4] [--subiter 30] \
+        [--subiter-drop 3] [--limiter van_albada] [--out FOLDER]
+
+The converged-sub-iteration campaign (converged/README.md) runs it with ``--limiter
+van_albada_smooth --subiter 100 --out docs/validation/rom_stability/converged/harmonic``.
 """
 
 from __future__ import annotations
@@ -50,12 +54,14 @@ def _replace_h5(path: Path, write) -> None:
     os.replace(tmp, path)
 
 
-def _steady_cmh(delta: float) -> tuple[float, CfdStepper]:
-    st = CfdStepper(CfdConfig(**BASE, delta_start=delta))
+def _steady_cmh(delta: float, numerics: dict) -> tuple[float, CfdStepper]:
+    st = CfdStepper(CfdConfig(**BASE, **numerics, delta_start=delta))
     return st.loads.CMH, st
 
 
-def equilibrium(out: Path, guesses_deg: tuple[float, float]) -> tuple[float, dict]:
+def equilibrium(
+    out: Path, guesses_deg: tuple[float, float], numerics: dict
+) -> tuple[float, dict]:
     """delta_0 (rad) with C_MH(delta_0) = 0 by one secant step between two steady solutions,
     and the steady state there (CfdStepper.get_state); cached in ``out``."""
     ckpt = out / "equilibrium.checkpoint.h5"
@@ -63,9 +69,9 @@ def equilibrium(out: Path, guesses_deg: tuple[float, float]) -> tuple[float, dic
         st, _ = CfdStepper.load_checkpoint(ckpt)
         return st.delta, st.get_state()
     d = [math.radians(g) for g in guesses_deg]
-    c = [_steady_cmh(x)[0] for x in d]
+    c = [_steady_cmh(x, numerics)[0] for x in d]
     d0 = d[1] - c[1] * (d[1] - d[0]) / (c[1] - c[0])
-    c0, st = _steady_cmh(d0)
+    c0, st = _steady_cmh(d0, numerics)
     print(f"steady C_MH {c} at {guesses_deg} deg -> delta_0 = {math.degrees(d0):.4f} deg, "
           f"C_MH(delta_0) = {c0:.3e}", flush=True)  # fmt: skip
 
@@ -76,7 +82,7 @@ def equilibrium(out: Path, guesses_deg: tuple[float, float]) -> tuple[float, dic
         f.attrs["delta_0"] = d0
         f.attrs["CMH_at_delta_0"] = c0
         f.attrs["slope_per_rad"] = (c[1] - c[0]) / (d[1] - d[0])
-        write_provenance(f, {"cfd": CfdConfig(**BASE, delta_start=d0).as_dict()})
+        write_provenance(f, {"cfd": CfdConfig(**BASE, **numerics, delta_start=d0).as_dict()})
 
     tmp = ckpt.with_name(f"{ckpt.name}.tmp{os.getpid()}")
     st.save_checkpoint(tmp)
@@ -91,14 +97,16 @@ def run_name(k: float, amp_deg: float, subiter: int) -> str:
 
 
 def harmonic_run(
-    out: Path, k: float, amp_deg: float, periods: float, subiter: int, d0: float, start: dict
+    out: Path, k: float, amp_deg: float, periods: float, numerics: dict, d0: float, start: dict
 ) -> None:
-    """One forced harmonic run (module docstring, step 2), resumable."""
+    """One forced harmonic run (module docstring, step 2), resumable. `numerics`: the
+    CfdConfig limiter / subiter_max / subiter_drop of the campaign."""
+    subiter = numerics["subiter_max"]
     path = out / run_name(k, amp_deg, subiter)
     if path.is_file():
         print(f"{path.name}: done", flush=True)
         return
-    cfg = CfdConfig(**BASE, delta_start=d0, subiter_max=subiter)
+    cfg = CfdConfig(**BASE, **numerics, delta_start=d0)
     omega = k * cfg.u_inf / 1.0
     amp = math.radians(amp_deg)
     n = round(periods * 2.0 * math.pi / omega / cfg.dt)
@@ -156,13 +164,18 @@ def main() -> None:
                         help="amplitudes, deg")  # fmt: skip
     parser.add_argument("--periods", type=float, default=4.0)
     parser.add_argument("--subiter", type=int, default=30, help="sub-iterations per step, max")
+    parser.add_argument("--subiter-drop", type=float, default=3.0,
+                        help="orders of drop that end the sub-iterations")  # fmt: skip
+    parser.add_argument("--limiter", default="van_albada", help="MUSCL limiter")
     parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    d0, start = equilibrium(args.out, (1.3, 1.4))
+    numerics = {"limiter": args.limiter, "subiter_max": args.subiter,
+                "subiter_drop": args.subiter_drop}  # fmt: skip
+    d0, start = equilibrium(args.out, (1.3, 1.4), numerics)
     for amp in args.amp:
         for k in args.k:
-            harmonic_run(args.out, k, amp, args.periods, args.subiter, d0, start)
+            harmonic_run(args.out, k, amp, args.periods, numerics, d0, start)
 
 
 if __name__ == "__main__":

@@ -26,7 +26,12 @@ results file ``train_<name>.h5`` (history, provenance; written through a tempora
 checkpoint every 100 steps, resumed by the same command; a finished file is skipped.
 
     NUMBA_NUM_THREADS=1 python docs/validation/rom_stability/training_cfd.py chirp aprbs_d0 \
-        [--steps 4000]
+        [--steps 4000] [--folder FOLDER] [--limiter van_albada] [--subiter 30] \
+        [--subiter-drop 3]
+
+``--folder``: the campaign folder whose ``harmonic/equilibrium.h5`` gives delta_0 and whose
+``training/`` gets the runs (default: this folder; the converged-sub-iteration campaign of
+converged/README.md uses ``converged`` with ``--limiter van_albada_smooth --subiter 100``).
 """
 
 from __future__ import annotations
@@ -109,10 +114,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("names", nargs="+")
     parser.add_argument("--steps", type=int, default=4000)
+    parser.add_argument("--folder", type=Path, default=HERE)
+    parser.add_argument("--limiter", default="van_albada", help="MUSCL limiter")
+    parser.add_argument("--subiter", type=int, default=30, help="sub-iterations per step, max")
+    parser.add_argument("--subiter-drop", type=float, default=3.0,
+                        help="orders of drop that end the sub-iterations")  # fmt: skip
     args = parser.parse_args()
-    with h5py.File(HERE / "harmonic" / "equilibrium.h5", "r") as f:
+    numerics = {"limiter": args.limiter, "subiter_max": args.subiter,
+                "subiter_drop": args.subiter_drop}  # fmt: skip
+    with h5py.File(args.folder / "harmonic" / "equilibrium.h5", "r") as f:
         d0 = float(f.attrs["delta_0"])
-    out_dir = HERE / "training"
+    out_dir = args.folder / "training"
     out_dir.mkdir(exist_ok=True)
     for name in args.names:
         out = out_dir / f"train_{name}.h5"
@@ -125,7 +137,7 @@ def main() -> None:
         print(f"{out.name}: delta {math.degrees(delta.min()):.2f}..{math.degrees(delta.max()):.2f}"
               f" deg, {args.steps} steps", flush=True)  # fmt: skip
         run_forced(
-            CfdConfig(**BASE), Table(t, delta), args.steps * DT, out, checkpoint=ckpt,
+            CfdConfig(**BASE, **numerics), Table(t, delta), args.steps * DT, out, checkpoint=ckpt,
             resume=ckpt if ckpt.is_file() else None,
         )  # fmt: skip
         ckpt.unlink(missing_ok=True)
