@@ -86,15 +86,6 @@ def test_mach_outside_the_scheduled_range_is_refused(scheduled_fmu) -> None:
     assert simulate(fmu, 0.81, extrapolate=False).startswith("ran True")
 
 
-def test_native_build_of_a_scheduled_rom_says_what_to_do(scheduled_fmu, tmp_path) -> None:
-    from cosim.export.native_build import NativeBuildError
-    from cosim.export.native_rom import build_native_rom_fmu
-
-    model_path = scheduled_fmu[1].parent / "rom_mach.h5"
-    with pytest.raises(NativeBuildError, match=r"Mach-scheduled ROM.*buzzsim fmu build rom"):
-        build_native_rom_fmu(model_path, tmp_path / "n.fmu")
-
-
 @pytest.mark.parametrize("native", [False, True])
 def test_rom_trained_at_one_mach_refuses_another(scheduled_fmu, tmp_path, native) -> None:
     """Both ROM FMUs: the trained Mach number (+- 0.005) runs, another is fmi2Error at

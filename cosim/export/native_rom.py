@@ -17,12 +17,23 @@ rule of the pythonfmu ROM FMU (`fmu_sources/buzzsim_rom_fmu.py`):
   message in the FMI log; each of the n samples takes the held input;
 * at initialization the outputs are those of sample 0 for delta(t_0) (delay lines at rest),
   and in initialization mode they are already available for the current input;
-* the parameter ``mach`` (value reference 3, start: the trained Mach number, the middle of a
-  trained range): a Mach number outside the file's training record (the trained value
-  +- `rom.validity.MACH_TOLERANCE`) is fmi2Error at fmi2ExitInitializationMode with a message,
-  unless ``allow_extrapolation`` is true (the pythonfmu ROM FMU then logs a warning; this one
-  accepts it silently). A Mach-scheduled ROM is refused at build time (it needs the
-  pythonfmu ROM FMU);
+* the parameter ``mach`` (value reference 3, dimensionless, fixed: set before
+  fmi2ExitInitializationMode; start: the trained Mach number, the middle of a trained range):
+  a Mach number outside the file's training record (`rom.validity.TrainingRecord.mach_bounds`:
+  the trained value +- `rom.validity.MACH_TOLERANCE`) is fmi2Error at
+  fmi2ExitInitializationMode with a message naming it and the range, unless
+  ``allow_extrapolation`` is true (the pythonfmu ROM FMU then logs a warning; this one accepts
+  it silently);
+* a Mach-scheduled ROM (`rom.NfmMlpRom.fit(schedule=...)`, trained by ``buzzsim rom train
+  --schedule mach``) runs at ``mach`` anywhere in its trained range and refuses any other
+  value, also with ``allow_extrapolation`` (as the pythonfmu ROM FMU). The scheduling variable
+  enters as in `rom.kernels` (Zahn & Breitsamter 2020, eq. 1, extended by s): normalised
+  s_n = (Ma - s_offset) / s_scale (the file's ``schedule_normalization``), a premise entry of
+  the validity functions psi_i(z) = mu_i(z) / sum_l mu_l(z),
+  mu_i(z) = exp(-1/2 sum_d ((z_d - c_id) / sigma_id)^2) (normalised Gaussians, Nelles'
+  LOLIMOT) and an affine term of every local model
+  y_i = (w_i0 + w_is s_n) + sum_l b_il u_{k-l} + sum_l a_il yhat_{k-l}, the bias folded as
+  `rom.ensemble.pack_members` does;
 * a |delta| beyond the training range recorded in the file (``training_delta_max``) is
   fmi2Error with a message, unless the Boolean parameter ``allow_extrapolation`` (value
   reference 4, default false) is true: then one fmi2Warning when delta first leaves it, as the
@@ -33,6 +44,7 @@ rule of the pythonfmu ROM FMU (`fmu_sources/buzzsim_rom_fmu.py`):
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -47,9 +59,14 @@ from cosim.export.native_build import (
 )
 from rom.validity import MACH_PARAMETER_DESCRIPTION, TrainingRecord
 
+if TYPE_CHECKING:
+    from rom import NfmMlpRom
+
 MODEL_IDENTIFIER = "BuzzsimRomNative"
 C_FILES = ("fmi2_slave.c", "rom_model.c")
 TEMPLATE_FILES = ("fmi2_slave.c", "buzz_model.h", "rom_model.c")
+
+
 def rom_variables(mach_start: float) -> tuple[Variable, ...]:
     """The variables of the native ROM FMU, in value-reference order (the pythonfmu ROM
     FMU's)."""
@@ -96,12 +113,6 @@ def read_rom_arrays(path: str | Path) -> dict[str, np.ndarray | float | int]:
             f"{exc}. The ROM file is corrupt or from an incompatible buzzsim version: train it "
             "again (buzzsim rom train data.h5 -o rom.h5) or re-save it with this version"
         ) from None
-    if model.scheduled:
-        raise NativeBuildError(
-            f"{path} is a Mach-scheduled ROM: the native C FMU does not run a scheduling "
-            "variable yet; build its pythonfmu FMU (buzzsim fmu build rom --model "
-            f"{path.name}), which takes the Mach number as a parameter"
-        )
     names = (
         "normalization premise_signal premise_delay n_local_models centers sigmas lm_weights "
         "mlp_w1 mlp_b1 mlp_w2 mlp_b2 mlp_w3 mlp_b3 mlp_in_offset mlp_in_scale mlp_out_offset "
@@ -117,8 +128,24 @@ def read_rom_arrays(path: str | Path) -> dict[str, np.ndarray | float | int]:
     arrays["mach_start"] = record.default_mach
     arrays["mach_range"] = record.mach_bounds()
     arrays["sample_time"] = float(model.sample_time_)
+    if model.scheduled:
+        _check_mach_schedule(path, model, record)
+        arrays["schedule_normalization"] = np.asarray(model.schedule_normalization_)
     _check_indices(path, arrays)
     return arrays
+
+
+def _check_mach_schedule(path: Path, model: NfmMlpRom, record: TrainingRecord) -> None:
+    """A scheduled ROM runs in the native FMU only if its scheduling variable is the Mach
+    number of the training record (the FMU's ``mach`` parameter), over the model's
+    ``schedule_range_``; NativeBuildError otherwise."""
+    if record.schedule != "mach" or record.mach_range != model.schedule_range_:
+        raise NativeBuildError(
+            f"{path}: a scheduled ROM whose training record does not schedule it on the Mach "
+            f"number over its range {model.schedule_range_} (record: schedule "
+            f"{record.schedule!r}, Mach {record.mach_range}), which the native FMU's mach "
+            "parameter needs: train it with buzzsim rom train --schedule mach"
+        )
 
 
 def _check_indices(path: Path, arrays: dict) -> None:
@@ -131,8 +158,9 @@ def _check_indices(path: Path, arrays: dict) -> None:
     kinds, delays = np.asarray(arrays["premise_signal"]), np.asarray(arrays["premise_delay"])
     if kinds.size < 1:
         raise NativeBuildError(f"{path}: the premise is empty; a ROM needs >= 1 premise entry")
-    low = np.where(kinds == 0, 0, 1)
-    high = np.where(kinds == 0, m, n)
+    # u(k-i): 0 <= i <= m; y(k-i): 1 <= i <= n; the scheduling variable s: 0
+    low = np.where(kinds == 1, 1, 0)
+    high = np.select([kinds == 0, kinds == 1], [m, n], 0)
     bad = np.flatnonzero((delays < low) | (delays > high))
     if bad.size:
         i = int(bad[0])
@@ -170,8 +198,8 @@ def model_major(arrays: dict) -> dict[str, np.ndarray]:
     a multiple of 4 (padding: centre 0, width 1, weights 0; never weighted): ``offsets``
     (J + 1,) where member j's models start, ``centers``/``sigmas`` (p, L) with L the padded
     total, ``pad`` (L,) 0 for a model and -inf for padding (added to the validity exponent),
-    ``weights`` (L / 4, 1 + C, 4): the weights of four models side by side, regressor by
-    regressor - the layout `rom_model.c` loops over."""
+    ``weights`` (L / 4, 1 + C [+ 1], 4): the weights of four models side by side, regressor by
+    regressor (a scheduled ROM's w_is last, unfolded) - the layout `rom_model.c` loops over."""
     n_lm = np.asarray(arrays["n_local_models"], dtype=np.int64)
     centers, sigmas = np.asarray(arrays["centers"]), np.asarray(arrays["sigmas"])
     weights = np.asarray(arrays["lm_weights"])
@@ -187,6 +215,20 @@ def model_major(arrays: dict) -> dict[str, np.ndarray]:
         pad[start : start + count] = 0.0
     blocks = np.ascontiguousarray(wt.reshape(wt.shape[0], total // 4, 4).transpose(1, 0, 2))
     return {"offsets": offsets, "centers": ct, "sigmas": st, "weights": blocks, "pad": pad}
+
+
+def _schedule_defines(arrays: dict) -> str:
+    """The model_config.h lines of the scheduling variable: ROM_SCHEDULED, and for a scheduled
+    ROM the normalisation s_n = (mach - ROM_S_OFFSET) / ROM_S_SCALE of `rom.NfmMlpRom`."""
+    if "schedule_normalization" not in arrays:
+        return "#define ROM_SCHEDULED 0 /* no scheduling variable */"
+    offset, scale = (float(x) for x in arrays["schedule_normalization"])
+    return (
+        "#define ROM_SCHEDULED 1 /* Mach-scheduled: premise kind 2 and w_is (ROM_WB's last "
+        "row) take s_n */\n"
+        f"#define ROM_S_OFFSET {offset!r} /* s_n = (mach - ROM_S_OFFSET) / ROM_S_SCALE */\n"
+        f"#define ROM_S_SCALE {scale!r}"
+    )
 
 
 def rom_sources(arrays: dict, guid: str) -> dict[str, str]:
@@ -230,6 +272,7 @@ def rom_sources(arrays: dict, guid: str) -> dict[str, str]:
 #define ROM_MACH_START {arrays["mach_start"]!r} /* the trained Mach number */
 #define ROM_MACH_LO {_c_array(np.float64(arrays["mach_range"][0]))} /* the Mach numbers it takes */
 #define ROM_MACH_HI {_c_array(np.float64(arrays["mach_range"][1]))}
+{_schedule_defines(arrays)}
 
 typedef struct {{
     double r[N_REALS];               /* delta, C_MH, C_MH_std, mach */
@@ -266,7 +309,7 @@ typedef struct {{
         "ROM_NORM[4]": a["normalization"],
         "ROM_CT[ROM_P][ROM_LT]": local["centers"],
         "ROM_IS[ROM_P][ROM_LT]": 1.0 / local["sigmas"],
-        "ROM_WB[ROM_LT / 4][ROM_M + ROM_N + 2][4]": local["weights"],
+        "ROM_WB[ROM_LT / 4][ROM_M + ROM_N + 2 + ROM_SCHEDULED][4]": local["weights"],
         "ROM_PAD[ROM_LT]": local["pad"],
         **members_last,
         "ROM_B3[ROM_J]": a["mlp_b3"],

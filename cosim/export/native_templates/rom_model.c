@@ -18,7 +18,8 @@
  * The trained arrays are the constants of rom_weights.h, written from the model's HDF5 file
  * (layout: rom/persistence.py); normalised units as in rom/kernels.py.
  *
- * Variables: 0 delta (input, rad), 1 C_MH (output), 2 C_MH_std (output). Discrete time with the
+ * Variables: 0 delta (input, rad), 1 C_MH (output), 2 C_MH_std (output), 3 mach (parameter, 1),
+ * 4 allow_extrapolation (Boolean parameter). Discrete time with the
  * sample time ROM_SAMPLE_TIME: a communication step h must be n ROM_SAMPLE_TIME (n >= 1, to a
  * relative 1e-9), each of its n samples takes the held input; the outputs are the ensemble mean
  * and population standard deviation of the last sample. At initialization the outputs are
@@ -29,6 +30,12 @@
  * unless the Boolean parameter allow_extrapolation (value reference BOOLEAN_VR0) is true; then
  * the first step with |delta| above it returns fmi2Warning with a message, once: as the
  * pythonfmu ROM FMU does.
+ * A Mach-scheduled ROM (ROM_SCHEDULED 1) runs at the parameter mach, normalised
+ * s_n = (mach - ROM_S_OFFSET) / ROM_S_SCALE as rom.NfmMlpRom._schedule_n does: s_n is the
+ * premise entry of kind 2 of the validity functions (eq. 1) and weighs w_is in each local model,
+ * whose bias is w_i0 + w_is s_n (the folding of rom/ensemble.py pack_members). A mach outside
+ * [ROM_MACH_LO, ROM_MACH_HI] is refused at initialization (fmi2Error with a message); for a
+ * scheduled ROM also with allow_extrapolation (it interpolates, it does not extrapolate).
  */
 #include <math.h>
 #include <stdint.h>
@@ -163,16 +170,40 @@ STEP_INLINE void validity(ModelData *md, int j, const double *z) {
         for (q = i; q < i + 4; q++) e[q] *= inverse;
 }
 
-/* NFM output of member j for the input held at un and the output history held at y */
-static double nfm_held(ModelData *md, int j, double un, double y) {
+/* the normalised scheduling variable s_n = (mach - ROM_S_OFFSET) / ROM_S_SCALE of a
+ * scheduled ROM (rom.NfmMlpRom._schedule_n); 0 (never used) for a ROM without one */
+STEP_INLINE double schedule_n(const ModelData *md) {
+#if ROM_SCHEDULED
+    return (md->r[VR_MACH] - ROM_S_OFFSET) / ROM_S_SCALE;
+#else
+    (void)md;
+    return 0.0;
+#endif
+}
+
+/* the bias of local model q of a block of four (w: their weights side by side): w_q0, or for a
+ * scheduled ROM w_q0 + w_qs s_n (w_qs: the last row), the folding of pack_members */
+STEP_INLINE double lm_bias(const double (*w)[4], int q, double sn) {
+#if ROM_SCHEDULED
+    return w[0][q] + w[ROM_M + ROM_N + 2][q] * sn;
+#else
+    (void)sn;
+    return w[0][q];
+#endif
+}
+
+/* NFM output of member j for the input held at un and the output history held at y, at the
+ * scheduling value sn (the premise entries: un, y or sn by their kind 0, 1, 2) */
+static double nfm_held(ModelData *md, int j, double un, double y, double sn) {
     const int off = (int)ROM_OFF[j], end = (int)ROM_OFF[j + 1];
     double z[ROM_P], out = 0.0;
     int d, i, lag;
-    for (d = 0; d < ROM_P; d++) z[d] = ROM_PREM_KIND[d] == 0 ? un : y;
+    for (d = 0; d < ROM_P; d++)
+        z[d] = ROM_PREM_KIND[d] == 0 ? un : (ROM_PREM_KIND[d] == 1 ? y : sn);
     validity(md, j, z);
     for (i = off; i < end; i++) {
         const double(*w)[4] = ROM_WB[i / 4];
-        double s = w[0][i % 4];
+        double s = lm_bias(w, i % 4, sn);
         for (lag = 0; lag < ROM_M + 1; lag++) s += w[1 + lag][i % 4] * un;
         for (lag = 0; lag < ROM_N; lag++) s += w[ROM_M + 2 + lag][i % 4] * y;
         out += md->psi[i] * s;
@@ -182,13 +213,13 @@ static double nfm_held(ModelData *md, int j, double un, double y) {
 
 /* steady NFM output y* = F(un, .., un, y*, .., y*) (eq. 3 at rest): Newton from 0 with a
  * finite-difference slope and steps limited to 1; 0 if it does not converge in 100 steps */
-static double steady_nfm(ModelData *md, int j, double un) {
+static double steady_nfm(ModelData *md, int j, double un, double sn) {
     double y = 0.0;
     int it;
     for (it = 0; it < 100; it++) {
-        double g = nfm_held(md, j, un, y) - y;
+        double g = nfm_held(md, j, un, y, sn) - y;
         double h = 1e-7 * (1.0 + fabs(y));
-        double gh = nfm_held(md, j, un, y + h) - (y + h);
+        double gh = nfm_held(md, j, un, y + h, sn) - (y + h);
         double slope = (gh - g) / h;
         double step;
         if (!isfinite(slope) || slope == 0.0) return 0.0;
@@ -203,19 +234,19 @@ static double steady_nfm(ModelData *md, int j, double un) {
     return 0.0;
 }
 
-/* local models (eq. 1) y_i = w_i0 + sum_l b_il u_{k-l} + sum_l a_il y_{k-1-l} of four models
- * of a member (w: their weights side by side, regressor by regressor), from the windows
- * uw = [u_k .. u_{k-m}] and yw = [y_{k-1} .. y_{k-n}]: each sum over its regressors in
- * order. With GCC or Clang the four sums are one vector (two SSE2 registers), so each
- * regressor costs one load, one multiply and one add per register; other compilers get the
- * same operations one model at a time. */
+/* local models (eq. 1) y_i = beta_i + sum_l b_il u_{k-l} + sum_l a_il y_{k-1-l} of four
+ * models of a member (w: their weights side by side, regressor by regressor; the bias
+ * beta_i = lm_bias: w_i0, or w_i0 + w_is s_n for a scheduled ROM), from the windows
+ * uw = [u_k .. u_{k-m}] and yw = [y_{k-1} .. y_{k-n}]: each sum over its regressors in order.
+ * With GCC or Clang the four sums are one vector (two SSE2 registers), so each regressor costs
+ * one load, one multiply and one add per register; other compilers get the same operations one
+ * model at a time. */
 STEP_INLINE void local_models4(const double (*w)[4], const double *uw, const double *yw,
-                               double *out) {
+                               double sn, double *out) {
     int lag;
 #if defined(__GNUC__)
     typedef double quad __attribute__((vector_size(4 * sizeof(double))));
-    quad s, c;
-    memcpy(&s, w[0], sizeof s);
+    quad s = {lm_bias(w, 0, sn), lm_bias(w, 1, sn), lm_bias(w, 2, sn), lm_bias(w, 3, sn)}, c;
     for (lag = 0; lag < ROM_M + 1; lag++) {
         memcpy(&c, w[1 + lag], sizeof c);
         s += c * uw[lag];
@@ -228,7 +259,7 @@ STEP_INLINE void local_models4(const double (*w)[4], const double *uw, const dou
 #else
     int q;
     for (q = 0; q < 4; q++) {
-        double s = w[0][q];
+        double s = lm_bias(w, q, sn);
         for (lag = 0; lag < ROM_M + 1; lag++) s += w[1 + lag][q] * uw[lag];
         for (lag = 0; lag < ROM_N; lag++) s += w[ROM_M + 2 + lag][q] * yw[lag];
         out[q] = s;
@@ -244,13 +275,13 @@ STEP_INLINE void local_models4(const double (*w)[4], const double *uw, const dou
 STEP_CLONES static void ensemble_step(ModelData *md, double u_k, double *mean_out,
                                        double *std_out) {
     const int lu = ROM_M + 1;
-    const double un = (u_k - ROM_NORM[0]) / ROM_NORM[1];
+    const double un = (u_k - ROM_NORM[0]) / ROM_NORM[1], sn = schedule_n(md);
     double mean = 0.0, var = 0.0;
     int i, q, b, j, a, c, lag, pu, py, py_new;
     if (md->pos[2] == 0) {
         for (i = 0; i < 2 * lu; i++) md->ubuf[i] = un;
         for (j = 0; j < ROM_J; j++) {
-            double ys = steady_nfm(md, j, un);
+            double ys = steady_nfm(md, j, un, sn);
             for (lag = 0; lag < 2 * ROM_N; lag++) md->ybuf[j][lag] = ys;
         }
         md->pos[0] = 0;
@@ -267,9 +298,12 @@ STEP_CLONES static void ensemble_step(ModelData *md, double u_k, double *mean_ou
         const double *uw = md->ubuf + pu, *yw = md->ybuf[j] + py; /* [u_k ..], [y_{k-1} ..] */
         const int off = (int)ROM_OFF[j], end = (int)ROM_OFF[j + 1];
         double z[ROM_P], lanes[4] = {0.0, 0.0, 0.0, 0.0}, yhat;
-        for (b = off / 4; b < end / 4; b++) local_models4(ROM_WB[b], uw, yw, md->acc + 4 * b);
-        for (c = 0; c < ROM_P; c++)
-            z[c] = ROM_PREM_KIND[c] == 0 ? uw[ROM_PREM_DELAY[c]] : yw[ROM_PREM_DELAY[c] - 1];
+        for (b = off / 4; b < end / 4; b++)
+            local_models4(ROM_WB[b], uw, yw, sn, md->acc + 4 * b);
+        for (c = 0; c < ROM_P; c++) { /* kind 0: u_{k-i}, 1: y_{k-i} (i >= 1), 2: s_n */
+            const long kind = ROM_PREM_KIND[c], delay = ROM_PREM_DELAY[c];
+            z[c] = kind == 0 ? uw[delay] : (kind == 1 ? yw[delay - 1] : sn);
+        }
         validity(md, j, z);
         /* NFM output (eq. 1) yhat = sum_i psi_i y_i, as four partial sums */
         for (i = off; i < end; i += 4)
@@ -397,16 +431,31 @@ int model_check_state(const ModelData *m, char *message, size_t size) {
     return 0;
 }
 
-int model_initialize(ModelData *m, char *message, size_t size) {
+/* the parameter mach at initialization: 0, or 1 with the message naming it and the range. A
+ * ROM trained at one Mach number takes ROM_MACH_LO .. ROM_MACH_HI (its Mach with the
+ * tolerance) or, with allow_extrapolation, any finite one; a scheduled ROM only its trained
+ * range (s_n outside it would extrapolate the validity functions and the affine terms). */
+static int check_mach(const ModelData *m, char *message, size_t size) {
     const double mach = m->r[VR_MACH];
-    if (!isfinite(mach) || (!m->b[0] && (mach < ROM_MACH_LO || mach > ROM_MACH_HI))) {
+    const int inside = isfinite(mach) && mach >= ROM_MACH_LO && mach <= ROM_MACH_HI;
+    if (inside || (isfinite(mach) && m->b[0] && !ROM_SCHEDULED)) return 0;
+    if (ROM_SCHEDULED)
+        snprintf(message, size,
+                 "parameter mach=%.6g: this Mach-scheduled ROM runs at Mach %.6g .. %.6g, its "
+                 "training range (it does not extrapolate, also not with "
+                 "allow_extrapolation=true); pick a Mach number in it",
+                 mach, ROM_MACH_LO, ROM_MACH_HI);
+    else
         snprintf(message, size,
                  "parameter mach=%.6g: this ROM was trained at Mach %.6g .. %.6g (with the "
                  "tolerance); train one at this Mach number or pick its Mach (or set "
                  "allow_extrapolation=true)",
                  mach, ROM_MACH_LO, ROM_MACH_HI);
-        return 1;
-    }
+    return 1;
+}
+
+int model_initialize(ModelData *m, char *message, size_t size) {
+    if (check_mach(m, message, size)) return 1;
     if (check_input(m, 1, 0.0, message, size)) return 1;
     m->pos[2] = 0;
     m->n_steps = 0;
