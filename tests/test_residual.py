@@ -24,7 +24,9 @@ def random_flow(ni: int, nj: int, seed: int = 1) -> np.ndarray:
     return to_conserved(w)
 
 
-@pytest.mark.parametrize("limiter", ["van_albada", "minmod", "none", "first_order"])
+@pytest.mark.parametrize(
+    "limiter", ["van_albada", "van_albada_smooth", "minmod", "none", "first_order"]
+)
 def test_free_stream_preserved_on_curvilinear_grid(limiter: str) -> None:
     x, y = distorted_box()
     geo = box_geometry(x, y)
@@ -40,16 +42,23 @@ def _van_albada(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.where(a * b > 0, out, 0.0)
 
 
-def reference_residual(q, w, geo, p_wall):
-    """Plain Python/NumPy residual: loop over faces, van Albada MUSCL, `roe_flux` on conserved
-    states; ghosts are taken from the kernel's padded primitives w (boundary.py fills them)."""
+def _van_albada_smooth(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Anderson, Thomas & van Leer (AIAA J. 24(9), 1986): differentiable van Albada, e = 1e-6."""
+    eps = 1e-6
+    return (a * (b * b + eps) + b * (a * a + eps)) / (a * a + b * b + 2 * eps)
+
+
+def reference_residual(q, w, geo, p_wall, slope=_van_albada):
+    """Plain Python/NumPy residual: loop over faces, MUSCL with the limited `slope` (van
+    Albada), `roe_flux` on conserved states; ghosts are taken from the kernel's padded
+    primitives w (boundary.py fills them)."""
     ni, nj = geo.shape
     res = np.zeros_like(q)
 
     def face(line, s, wf):  # line: 4 primitive states b, c, d, e
         b, c, d, e = line
-        wl = c + 0.5 * _van_albada(c - b, d - c)
-        wr = d - 0.5 * _van_albada(e - d, d - c)
+        wl = c + 0.5 * slope(c - b, d - c)
+        wr = d - 0.5 * slope(e - d, d - c)
         ds = math.hypot(*s)
         return roe_flux(to_conserved(wl), to_conserved(wr), s, wf / ds)
 
@@ -88,13 +97,16 @@ def c_like_box(ni: int = 14, nj: int = 8):
     return geo
 
 
-def test_kernel_matches_reference_on_random_grid() -> None:
+@pytest.mark.parametrize(
+    ("limiter", "slope"), [("van_albada", _van_albada), ("van_albada_smooth", _van_albada_smooth)]
+)
+def test_kernel_matches_reference_on_random_grid(limiter, slope) -> None:
     geo = c_like_box()
     q = random_flow(*geo.shape)
-    op = Residual(geo.shape, FS.primitive(), limiter="van_albada")
+    op = Residual(geo.shape, FS.primitive(), limiter=limiter)
     res = np.empty_like(q)
     op(q, geo, res)
-    ref = reference_residual(q, op.w, geo, op.wall_pressure(q, geo))
+    ref = reference_residual(q, op.w, geo, op.wall_pressure(q, geo), slope)
     np.testing.assert_allclose(res, ref, rtol=1e-11, atol=1e-12)
 
 

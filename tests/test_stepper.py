@@ -187,3 +187,26 @@ def test_a_turbulence_run_away_is_a_divergence() -> None:
     q[2, 1, 4] = -1e70
     with pytest.raises(DivergenceError, match=r"ran away .* cell \(2, 1\)"):
         check_state(q, "a test")
+
+
+def test_differentiable_limiter_lets_the_buzz_sub_iterations_converge() -> None:
+    """The buzz case's dual-time sub-iterations (M 0.82, alpha -1, coarse, harmonic aileron
+    motion 1.3 +- 1 deg at k 0.45 from the steady state at 0 deg): with the switched van
+    Albada limiter the pseudo-time residual stalls (a limit cycle of the limiter's switches);
+    with the differentiable form (`solver.reconstruction`, Anderson, Thomas & van Leer 1986)
+    LU-SGS drives it down (measured: 5.1 / 4.8 against 2.7 / 2.3 orders in 200)."""
+    k, u_inf, dt = 0.45, 270.0, 5e-4
+    omega = k * u_inf
+
+    def drops(limiter: str) -> list[float]:
+        cfg = CfdConfig(limiter=limiter, steady_max_iter=1500, subiter_max=200, subiter_drop=6.0)
+        st = CfdStepper(cfg)
+        out = []
+        for n in (1, 2):
+            st.advance(math.radians(1.3 + math.sin(omega * n * dt)))
+            out.append(st.last_step.drop_orders)
+        return out
+
+    smooth, switched = drops("van_albada_smooth"), drops("van_albada")
+    assert min(smooth) >= 4.0, smooth
+    assert max(switched) < 3.0, switched
