@@ -25,7 +25,7 @@ RESULTS = Path(__file__).resolve().parent / "results" / "bench_buzz_map.json"
 
 def main() -> None:
     from cosim.cli.map_cli import parse_axis
-    from cosim.export.cache import cached_fastest_rom_fmu, default_cache_dir
+    from cosim.export.cache import cached_native_rom_fmu, default_cache_dir
     from cosim.study.buzz_map import buzz_map
     from cosim.study.campaign import dask_executor
     from rom.validity import TrainingRecord
@@ -39,7 +39,7 @@ def main() -> None:
     parser.add_argument("--t-end", type=float, default=0.4)
     args = parser.parse_args()
     record = TrainingRecord.read(args.rom)
-    fmu = cached_fastest_rom_fmu(args.rom, default_cache_dir())
+    fmu = cached_native_rom_fmu(args.rom, default_cache_dir())
     machs, inertias = parse_axis(args.mach, "mach"), parse_axis(args.inertia, "inertia")
     runs = []
     for _ in range(args.repeats):
@@ -56,7 +56,7 @@ def main() -> None:
     out = {
         "what": "wall time of a buzz map: Dask LocalCluster start + every point's ROM FMU buzz "
                 "loop (Gauss-Seidel, midpoint hold, native hinge FMU), median of repeats",
-        "rom": str(args.rom), "fmu_kind": "pythonfmu" if record.schedule else "native",
+        "rom": str(args.rom), "fmu_kind": "native", "scheduled": bool(record.schedule),
         "grid": [int(machs.size), int(inertias.size)], "t_end_s": args.t_end,
         "steps_per_point": round(args.t_end / 5e-4), "workers": args.workers,
         "median_wall_s": median, "s_per_point_per_worker": median * args.workers / machs.size

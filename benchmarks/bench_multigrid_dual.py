@@ -2,7 +2,8 @@
 one forced buzz period of bench_buzz_period.py (NACA 65(1)-213, M 0.82, alpha -1 deg,
 delta -12/+9 deg at k = 0.76, 61 steps of Delta tau = 0.135), on one grid level, one thread.
 
-    python benchmarks/bench_multigrid_dual.py [--grid medium] [--mg-cycles 20]
+    python benchmarks/bench_multigrid_dual.py [--grid medium] [--mg-cycles 20] \
+        [--limiter van_albada] [--reference-subiter 80]
 
 All variants start from one steady state (multigrid, 300 cycles): single grid with 30
 sub-iterations (today's default) and 80 (the converged-sub-iteration reference), and 4-level
@@ -10,7 +11,9 @@ multigrid with --mg-cycles cycles per step (stop at 3 orders as the others). Per
 and wall time, residual drop per step (mean, least, share of steps with >= 2 orders), and the
 hinge moment's response (first harmonic at the forcing frequency by least squares: amplitude
 and phase; peak to peak) with its difference to the 80-sub-iteration reference. Writes
-benchmarks/results/bench_multigrid_dual_<grid>.json. The cores are shared with other jobs.
+benchmarks/results/bench_multigrid_dual_<grid>.json (``_<grid>_<limiter>.json`` for another
+limiter than van_albada; with van_albada_smooth the sub-iterations converge, so the reference
+takes --reference-subiter sub-iterations to 6 orders). The cores are shared with other jobs.
 """
 
 from __future__ import annotations
@@ -42,21 +45,30 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--grid", default="medium")
     parser.add_argument("--mg-cycles", type=int, default=20)
+    parser.add_argument("--limiter", default="van_albada")
+    parser.add_argument("--reference-subiter", type=int, default=80)
     args = parser.parse_args()
-    base = CfdConfig(grid=args.grid, steady_max_iter=300, multigrid_levels=4)
+    lim = {"limiter": args.limiter}
+    base = CfdConfig(grid=args.grid, steady_max_iter=300, multigrid_levels=4, **lim)
     motion = Harmonic.from_min_max(math.radians(-12), math.radians(9), 0.76, base.u_inf)
     n_steps = round(motion.period / base.dt)
     start = CfdStepper(base)
     state0 = start.get_state()
     variants = {
-        "lusgs_30": CfdConfig(grid=args.grid, steady_max_iter=300, subiter_max=30),
-        "lusgs_80": CfdConfig(grid=args.grid, steady_max_iter=300, subiter_max=80),
-        f"multigrid_{args.mg_cycles}": CfdConfig(
-            grid=args.grid, steady_max_iter=300, multigrid_levels=4, subiter_max=args.mg_cycles
+        "lusgs_30": CfdConfig(grid=args.grid, steady_max_iter=300, subiter_max=30, **lim),
+        "reference": CfdConfig(
+            grid=args.grid, steady_max_iter=300, subiter_max=args.reference_subiter,
+            subiter_drop=3.0 if args.reference_subiter == 80 else 6.0, **lim,
         ),
-    }
+        f"multigrid_{args.mg_cycles}": CfdConfig(
+            grid=args.grid, steady_max_iter=300, multigrid_levels=4, subiter_max=args.mg_cycles,
+            **lim,
+        ),
+    }  # fmt: skip
     out: dict = {
-        "grid": args.grid, "steps": n_steps, "steady_start_drop": start.steady_result.drop_orders,
+        "grid": args.grid, "limiter": args.limiter, "steps": n_steps,
+        "reference": f"{args.reference_subiter} LU-SGS sub-iterations",
+        "steady_start_drop": start.steady_result.drop_orders,
         "load_average_before": os.getloadavg(),
     }  # fmt: skip
     omega = 2.0 * math.pi / motion.period
@@ -81,17 +93,17 @@ def main() -> None:
             "cmh_peak_to_peak": float(np.ptp(cmh)), "cmh": cmh,
         }  # fmt: skip
         print(name, {k: v for k, v in out[name].items() if k != "cmh"}, flush=True)
-    ref = out["lusgs_80"]
+    ref = out["reference"]
     for name in variants:
         v = out[name]
-        v["amplitude_vs_lusgs_80"] = (
+        v["amplitude_vs_reference"] = (
             v["cmh_first_harmonic_amplitude"] / (ref["cmh_first_harmonic_amplitude"]) - 1.0
         )
-        v["phase_vs_lusgs_80_rad"] = (
+        v["phase_vs_reference_rad"] = (
             v["cmh_first_harmonic_phase_rad"] - (ref["cmh_first_harmonic_phase_rad"])
         )
-        v["peak_to_peak_vs_lusgs_80"] = v["cmh_peak_to_peak"] / ref["cmh_peak_to_peak"] - 1.0
-        v["cmh_max_abs_difference_vs_lusgs_80"] = float(
+        v["peak_to_peak_vs_reference"] = v["cmh_peak_to_peak"] / ref["cmh_peak_to_peak"] - 1.0
+        v["cmh_max_abs_difference_vs_reference"] = float(
             np.max(np.abs(np.array(v["cmh"]) - np.array(ref["cmh"])))
         )
     out["load_average_after"] = os.getloadavg()
@@ -105,7 +117,9 @@ def main() -> None:
     }
     print(json.dumps(summary, indent=2))
     RESULTS.mkdir(exist_ok=True)
-    (RESULTS / f"bench_multigrid_dual_{args.grid}.json").write_text(json.dumps(out, indent=2))
+    tag = "" if args.limiter == "van_albada" else f"_{args.limiter}"
+    path = RESULTS / f"bench_multigrid_dual_{args.grid}{tag}.json"
+    path.write_text(json.dumps(out, indent=2))
 
 
 if __name__ == "__main__":

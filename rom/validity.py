@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from rom.errors import RomInputError
+from rom.errors import RomFileError, RomInputError
 
 #: |Mach - trained Mach| a ROM tolerates (the CLI's 0.82 is 0.82 to this tolerance).
 MACH_TOLERANCE = 0.005
@@ -121,10 +121,14 @@ class TrainingRecord:
 
     @classmethod
     def read(cls, model_file: str | Path) -> TrainingRecord:
-        """The record of a model file."""
+        """The record of a model file; RomFileError naming the file if it cannot be read."""
         import h5py
 
-        with h5py.File(model_file, "r") as f:
+        try:
+            f = h5py.File(model_file, "r")
+        except (OSError, ValueError) as err:
+            raise RomFileError(f"{model_file}: cannot be opened as HDF5 ({err})") from None
+        with f:
             return cls.from_attrs(dict(f.attrs))
 
     @property

@@ -42,8 +42,8 @@ def parse_axis(text: str, name: str) -> np.ndarray:
 def app(
     rom: Annotated[
         Path | None,
-        typer.Option(help="Trained ROM: FILE.h5 (run as its native C FMU; a Mach-scheduled one "
-                     "as its Python FMU) or FILE.fmu; default the shipped ROM."),
+        typer.Option(help="Trained ROM: FILE.h5 (run as its native C FMU) or FILE.fmu; "
+                     "default the shipped ROM."),
     ] = None,
     mach: Annotated[
         str | None,
@@ -75,7 +75,7 @@ def app(
 
     from cosim.coupling.fmu_instance import FmuCallError
     from cosim.coupling.validity import fmu_training_record
-    from cosim.export.cache import cached_fastest_rom_fmu, default_cache_dir
+    from cosim.export.cache import cached_native_rom_fmu, default_cache_dir
     from cosim.study.buzz_map import buzz_map
     from cosim.study.campaign import dask_executor
     from cosim.study.map_plot import plot_map
@@ -94,7 +94,7 @@ def app(
             fmu, record = rom, fmu_training_record(rom)
         else:
             record = TrainingRecord.read(rom)
-            fmu = cached_fastest_rom_fmu(rom, default_cache_dir())
+            fmu = cached_native_rom_fmu(rom, default_cache_dir())
         if mach is not None:
             machs = parse_axis(mach, "mach")
         elif record is not None and record.mach_range is not None:

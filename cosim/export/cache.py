@@ -77,16 +77,6 @@ def cached_native_rom_fmu(
     )
 
 
-def cached_fastest_rom_fmu(model: str | Path, cache_dir: str | Path) -> Path:
-    """The fastest ROM FMU that runs a trained ROM file: its native C FMU, or for a
-    Mach-scheduled ROM (which the native FMU does not run) its pythonfmu FMU."""
-    from rom.validity import TrainingRecord
-
-    if TrainingRecord.read(model).schedule:
-        return cached_fmu("rom", cache_dir, resources={"rom_model.h5": Path(model)})
-    return cached_native_rom_fmu(model, cache_dir)
-
-
 def cached_native_hinge_fmu(cache_dir: str | Path, *, compiler: str | None = None) -> Path:
     """The native C hinge FMU (`cosim.export.native_hinge.build_native_hinge_fmu`, `buzzsim
     fmu build hinge --native`) with its default parameters, built once into `cache_dir`."""
