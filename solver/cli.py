@@ -37,6 +37,14 @@ STEADY_ITER = typer.Option(3000, "--steady-iter", help="Iterations of the steady
 SUBITER = typer.Option(
     30, "--subiter", "--cfd-subiter", help="Maximum dual-time sub-iterations per step."
 )
+SUBITER_DROP = typer.Option(
+    3.0, "--subiter-drop", help="Orders of residual drop that end a step's sub-iterations."
+)
+LIMITER = typer.Option(
+    "van_albada", "--limiter", "--cfd-limiter",
+    help="MUSCL limiter: van_albada, van_albada_smooth (its sub-iterations converge; "
+    "solver.reconstruction), minmod, van_leer, none, first_order.",
+)  # fmt: skip
 RESUME = typer.Option(None, "--resume", help="Continue from this checkpoint HDF5 file.")
 CHECKPOINT_EVERY = typer.Option(100, "--checkpoint-every", help="Checkpoint every N steps.")
 MODEL = typer.Option(
@@ -140,9 +148,14 @@ def _convergence_warnings(st: Any, output: Path) -> None:
             typer.echo(
                 f"warning: {capped} of {sub.size} steps hit the {cfg.subiter_max} sub-iteration "
                 f"cap; residual drop per step median {np.median(drop):.2f}, least "
-                f"{np.min(drop):.2f} orders of the {cfg.subiter_drop:g} asked (--subiter)",
+                f"{np.min(drop):.2f} orders of the {cfg.subiter_drop:g} asked (--subiter"
+                + (
+                    "; with --limiter van_albada the sub-iterations stall near 1 order, "
+                    "van_albada_smooth lets them converge)"
+                    if cfg.limiter == "van_albada" else ")"
+                ),
                 err=True,
-            )
+            )  # fmt: skip
 
 
 def _buzz_outputs(st: Any, output: Path, csv: Path, png: Path) -> None:
@@ -193,6 +206,7 @@ def steady(
     parallel: bool = PARALLEL,
     steady_iter: int = STEADY_ITER,
     drop: float = typer.Option(8.0, "--drop", help="Stop at this many orders of residual drop."),
+    limiter: str = LIMITER,
     overwrite: bool = OVERWRITE,
     multigrid: bool = typer.Option(
         False,
@@ -206,6 +220,7 @@ def steady(
             airfoil=airfoil, mach=mach, alpha_deg=alpha, grid=grid, model=model,
             reynolds=reynolds, delta_start=math.radians(delta), parallel=parallel,
             steady_max_iter=steady_iter, steady_drop=drop, multigrid_levels=4 if multigrid else 0,
+            limiter=limiter,
         )  # fmt: skip
         from solver.runs import run_steady
 
@@ -246,6 +261,8 @@ def forced(
     parallel: bool = PARALLEL,
     steady_iter: int = STEADY_ITER,
     subiter: int = SUBITER,
+    subiter_drop: float = SUBITER_DROP,
+    limiter: str = LIMITER,
     resume: Path = RESUME,
     checkpoint_every: int = CHECKPOINT_EVERY,
     deflection_limit: float = DEFLECTION_LIMIT,
@@ -261,8 +278,8 @@ def forced(
         cfg = _config(
             airfoil=airfoil, mach=mach, alpha_deg=alpha, grid=grid, dt=dt, parallel=parallel,
             model=model, reynolds=reynolds,
-            steady_max_iter=steady_iter, subiter_max=subiter,
-            deflection_limit_deg=deflection_limit,
+            steady_max_iter=steady_iter, subiter_max=subiter, subiter_drop=subiter_drop,
+            limiter=limiter, deflection_limit_deg=deflection_limit,
         )  # fmt: skip
         motion = _motion(signal, k, delta_min, delta_max, cfg.u_inf)
         if isinstance(motion, Table):
@@ -304,6 +321,8 @@ def free(
     parallel: bool = PARALLEL,
     steady_iter: int = STEADY_ITER,
     subiter: int = SUBITER,
+    subiter_drop: float = SUBITER_DROP,
+    limiter: str = LIMITER,
     resume: Path = RESUME,
     checkpoint_every: int = CHECKPOINT_EVERY,
     deflection_limit: float = DEFLECTION_LIMIT,
@@ -322,7 +341,8 @@ def free(
             airfoil=airfoil, mach=mach, alpha_deg=alpha, grid=grid, dt=dt, parallel=parallel,
             model=model, reynolds=reynolds,
             delta_start=math.radians(delta_start), steady_max_iter=steady_iter,
-            subiter_max=subiter, deflection_limit_deg=deflection_limit,
+            subiter_max=subiter, subiter_drop=subiter_drop, limiter=limiter,
+            deflection_limit_deg=deflection_limit,
         )  # fmt: skip
         with _progress("free") as progress:
             st = run_free(

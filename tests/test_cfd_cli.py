@@ -1,6 +1,8 @@
 """`buzzsim cfd`: a tiny forced and free run with the results layout, resume, and clear
 errors (exit code 2, one line, no traceback) for bad input."""
 
+import json
+
 import h5py
 import numpy as np
 import pytest
@@ -126,3 +128,22 @@ def test_reduced_frequency_of_a_sampled_sine() -> None:
     assert dominant_reduced_frequency(t, np.sin(omega * t), u_inf) == pytest.approx(k, rel=1e-3)
     assert dominant_reduced_frequency(t, growing, u_inf) == pytest.approx(k, rel=2e-2)
     assert np.isnan(dominant_reduced_frequency(t[:50], np.sin(omega * t[:50]), u_inf))
+
+
+def test_limiter_and_sub_iteration_drop_reach_the_run(tmp_path) -> None:
+    out = tmp_path / "forced.h5"
+    args = ["forced", "--t-end", "0.001", "-o", str(out), *FAST,
+            "--limiter", "van_albada_smooth", "--subiter-drop", "2.5"]  # fmt: skip
+    res = runner.invoke(app, args)
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as f:
+        settings = json.loads(f.attrs["settings"])
+    assert settings["cfd"]["limiter"] == "van_albada_smooth"
+    assert settings["cfd"]["subiter_drop"] == 2.5
+    assert "van_albada_smooth lets them converge" not in res.output  # the hint is for van_albada
+
+
+def test_unknown_limiter_is_named_with_the_known_ones(tmp_path) -> None:
+    res = runner.invoke(app, ["steady", "--limiter", "superbee", "-o", str(tmp_path / "s.h5")])
+    assert res.exit_code == 2
+    assert "superbee" in res.output and "van_albada_smooth" in res.output
