@@ -86,6 +86,16 @@ phase of the 80-sub-iteration run (30 sub-iterations: 2.9 % low), at 62 s CPU ag
 (80) and 24 s (30). The goal, >= 2 orders in every step within 20 cycles, is not reached: the
 sub-iteration residual stalls near 3.5 orders like the steady one.
 
+With the differentiable limiter van_albada_smooth (`solver.reconstruction`) the single-grid
+sub-iterations stop stalling (300 LU-SGS sub-iterations: mean 3.49 orders per step, >= 2 in
+98 % of the steps, where van_albada's 80 reach 1.63), but 20 FAS cycles still give 1.68
+(benchmarks/results/bench_multigrid_dual_medium_van_albada_smooth.json): the limiter was not
+what stalls the cycles. Neither is it in the steady runs: with first-order fluxes on every
+level the 2-level cycle also stalls near 4.3 orders (NACA 0012 M 0.8 coarse; single-grid
+LU-SGS reaches 10 orders in 3,866 iterations, the 2-level cycle in 1,380 cycles after a slow
+phase at 4-4.5 orders), and the residual left then sits in the cells before the trailing edge
+and the first wake cells (the stagnation region, where u << c).
+
 The literature's answer to what is left (Mavriplis; Pierce & Giles) is a smoother that damps
 the high frequencies of the second-order residual (preconditioned multistage Runge-Kutta, or
 an implicit operator of the second-order Jacobian with its boundary faces); not built here.
