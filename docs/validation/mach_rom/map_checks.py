@@ -64,7 +64,7 @@ class _History:
 
 def main() -> None:
     from cosim.coupling.buzz import run_buzz
-    from cosim.export.cache import cached_fmu, default_cache_dir
+    from cosim.export.cache import cached_native_rom_fmu, default_cache_dir
     from cosim.study.buzz_map import point_result
     from rom.validity import TrainingRecord
 
@@ -73,12 +73,13 @@ def main() -> None:
     parser.add_argument("--skip-map", action="store_true")
     args = parser.parse_args()
     record = TrainingRecord.read(args.rom)
+    tag = "" if args.rom.resolve() == (HERE / "rom_mach.h5").resolve() else f"_{args.rom.stem}"
     if not args.skip_map:
         lo, hi = record.mach_range
         subprocess.run(["buzzsim", "map", "--rom", str(args.rom), "--mach", f"{lo}:{hi}:40",
-                        "--inertia", "0.3:1.2:20", "-o", str(HERE / "map.h5"), "--overwrite"],
+                        "--inertia", "0.3:1.2:20", "-o", str(HERE / f"map{tag}.h5"), "--overwrite"],
                        check=True)  # fmt: skip
-    fmu = cached_fmu("rom", default_cache_dir(), resources={"rom_model.h5": args.rom})
+    fmu = cached_native_rom_fmu(args.rom, default_cache_dir())
     lines = [
         "| case | CFD growth per period | ROM growth per period | CFD k | ROM k | verdict |",
         "|---|---:|---:|---:|---:|---|",
@@ -109,7 +110,7 @@ def main() -> None:
             f"{cfd['k']:.4f} | {rom['k']:.4f} | {verdict} |"
         )
     text = "\n".join(lines) + "\n"
-    (HERE / "map_checks.md").write_text(text)
+    (HERE / f"map_checks{tag}.md").write_text(text)
     print(text)
 
 
