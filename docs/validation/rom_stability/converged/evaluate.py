@@ -14,15 +14,25 @@ scripts/ship_stability_rom.py) is trained on each training run and compared, on 
 (`rom.stability`), with both references. The CFD campaigns are compared with each other too
 (W, first-harmonic phase of C_MH). Writes here: ``rom_chirp8l.h5`` (the converged campaign's
 ROM; the stalled one is rom/data/buzzsim_default_rom.h5), ``chirp8l_rom_stability.{h5,md,png}``
-(that ROM against its own CFD), ``cfd_vs_cfd.md`` and ``evaluation.md`` (the summary table).
+(that ROM against its own CFD), ``cfd_vs_cfd.md`` and ``evaluation.md`` (the summary table
+and the buzz loops: each campaign's monolithic free-aileron CFD, ``../buzz/mono_M0.82_d<s>.h5``
+and run_free.sh's ``buzz/mono_M0.82_d<s>.h5``, against its ROM in the ROM FMU loop,
+`buzzsim cosim --aero rom --rom-native`, to ``buzz/rom_<campaign>_d<s>.h5``; extrema, k per
+half-period and amplitude ratio per period as ../buzz_loops.py).
 
-    python docs/validation/rom_stability/converged/evaluate.py
+    python docs/validation/rom_stability/converged/evaluate.py [--seeds 1 ...]
+
+``--seeds``: the recipe again with other random_state values on both campaigns' training runs
+(``seeds/rom_<campaign>_rs<seed>.h5``), each against its own campaign's CFD, as extra rows.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 from rom.data import DATA_DIR, DEFAULT_MODEL
@@ -31,6 +41,9 @@ from rom.workflows import train_file
 
 HERE = Path(__file__).resolve().parent
 VAL = HERE.parent
+sys.path.insert(0, str(VAL))
+from buzz_loops import describe, fmt, read_loop  # noqa: E402
+
 RECIPE = {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10, "random_state": 0}
 CAMPAIGNS = {
     "stalled": (VAL / "harmonic", VAL / "training" / "train_chirp8l.h5", DATA_DIR / DEFAULT_MODEL),
@@ -72,6 +85,40 @@ def cfd_vs_cfd() -> str:
     return "\n".join(lines) + "\n"
 
 
+def rom_loop(rom: Path, campaign: str, start: int) -> Path:
+    """The ROM FMU buzz loop at M 0.82 from `start` deg (the CLI's default coupling)."""
+    out = HERE / "buzz" / f"rom_{campaign}_d{start}.h5"
+    if not out.is_file():
+        out.parent.mkdir(exist_ok=True)
+        case = ["--mach", "0.82", "--delta-start", str(start), "--t-end", "0.3", "-o", str(out)]
+        cmd = ["buzzsim", "cosim", "--aero", "rom", "--rom", str(rom), "--rom-native", *case]
+        subprocess.run(cmd, check=False, capture_output=True)
+    return out
+
+
+def buzz_loops() -> list[str]:
+    """Rows of the buzz-loop table: monolithic CFD and ROM loop of each campaign."""
+    import h5py
+
+    rows = ["| campaign | loop | delta_start | t_end s | extrema deg | k | ratio per period |",
+            "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for start in (4, 2):
+        for name, (folder, _, rom) in CAMPAIGNS.items():
+            with h5py.File(folder / "equilibrium.h5", "r") as f:
+                d0 = float(f.attrs["delta_0"])
+            mono = (VAL if name == "stalled" else HERE) / "buzz" / f"mono_M0.82_d{start}.h5"
+            for loop, path in (("monolithic CFD", mono), ("ROM FMU", rom_loop(rom, name, start))):
+                if not path.is_file():
+                    print(f"{path}: missing", file=sys.stderr)
+                    continue
+                r = describe(*read_loop(path), d0)
+                rows.append(
+                    f"| {name} | {loop} | {start} | {r['t_end']:.4f} | {fmt(r['ext_deg'], '+.2f')}"
+                    f" | {fmt(r['k'], '.3f')} | {fmt(r['ratio'], '.2f')} |"
+                )
+    return rows
+
+
 def _median_drop(path: Path) -> float:
     import h5py
     import numpy as np
@@ -80,7 +127,22 @@ def _median_drop(path: Path) -> float:
         return float(np.median(f["history/drop_orders"][1:]))
 
 
+def seed_row(name: str, seed: int) -> str:
+    """W summary of the recipe with random_state `seed` on campaign `name` (own CFD)."""
+    folder, data, _ = CAMPAIGNS[name]
+    model = HERE / "seeds" / f"rom_{name}_rs{seed}.h5"
+    if not model.is_file():
+        model.parent.mkdir(exist_ok=True)
+        train_file([data], model, **{**RECIPE, "random_state": seed})
+    s = summarize(evaluate_files(model, harmonic_runs(folder)))
+    return (f"| {name} (random_state {seed}) | {name} | {s.n_within} of {s.n_significant} | "
+            f"{s.n_same_verdict} of {s.n_significant} | {s.max_abs_rel_error:.0%} |")  # fmt: skip
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--seeds", type=int, nargs="*", default=[])
+    args = parser.parse_args()
     model = CAMPAIGNS["converged"][2]
     if not model.is_file():
         train_file([CAMPAIGNS["converged"][1]], model, **RECIPE)
@@ -97,6 +159,8 @@ def main() -> None:
                 f"| {train_name} | {ref_name} | {s.n_within} of {s.n_significant} | "
                 f"{s.n_same_verdict} of {s.n_significant} | {s.max_abs_rel_error:.0%} |"
             )
+    lines += [seed_row(name, seed) for seed in args.seeds for name in CAMPAIGNS]
+    lines += ["", *buzz_loops()]
     _write(HERE / "cfd_vs_cfd.md", cfd_vs_cfd())
     _write(HERE / "evaluation.md", "\n".join(lines) + "\n")
     print("\n".join(lines))
