@@ -87,6 +87,11 @@ EXPERIMENTS: dict[str, tuple[list[Path], dict]] = {
         [*CHIRP, TRAIN / "train_chirp6.h5"],
         {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10},
     ),
+    # the shipped recipe (chirp8l) with the static C_MH away from delta_0 (steady holds)
+    "chirp8l+holds10_15_15_mc10": (
+        [TRAIN / "train_chirp8l.h5", TRAIN / "train_holds10.h5"],
+        {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10},
+    ),
 }
 
 
