@@ -39,7 +39,7 @@ CASES = {
         VAL / "own_case" / "run_chirp" / "buzz_mono.h5",
     ),
     "M 0.82, I_H 0.554, from 2 deg": (
-        HERE / "models" / "chirp6_15_15_mc10.h5",  # the shipped ROM until session 5
+        HERE / "models" / "chirp8l+holds6_15_15_mc10.h5",  # the shipped ROM since session 6
         "--mach 0.82 --inertia 0.554 --delta-start 2 --t-end 0.3",
         HERE / "coupling" / "m082_midpoint.h5",
         HERE / "buzz" / "mono_M0.82_d2.h5",

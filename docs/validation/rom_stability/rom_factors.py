@@ -92,6 +92,19 @@ EXPERIMENTS: dict[str, tuple[list[Path], dict]] = {
         [TRAIN / "train_chirp8l.h5", TRAIN / "train_holds10.h5"],
         {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10},
     ),
+    "chirp8l+holds10_30_30_mc10": (
+        [TRAIN / "train_chirp8l.h5", TRAIN / "train_holds10.h5"],
+        {"input_delays": 30, "output_delays": 30, "n_monte_carlo": 10},
+    ),
+    "chirp8l+holds6_15_15_mc10": (
+        [TRAIN / "train_chirp8l.h5", TRAIN / "train_holds6.h5"],
+        {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10},
+    ),
+    # the chirps twice: twice their weight in the least-squares fits against the holds
+    "2chirp8l+holds10_15_15_mc10": (
+        [TRAIN / "train_chirp8l.h5", TRAIN / "train_chirp8l.h5", TRAIN / "train_holds10.h5"],
+        {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10},
+    ),
 }
 
 

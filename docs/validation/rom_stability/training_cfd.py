@@ -21,7 +21,8 @@ coarse grid, dt 5e-4 s), every signal about the free-aileron equilibrium delta_0
 * ``holds10``: steady holds at ten offsets from delta_0 (+-0.75, +-1.5, +-2.5, +-3.25, +-4 deg,
   in the order of ``HOLD_LEVELS``), ``(n - START_HOLD) / 10`` steps each, reached at 1 deg
   per step: the static C_MH away from delta_0, which the chirps never hold (a release from
-  4 deg starts there; run with ``--steps 4060``: 400 steps per level);
+  4 deg starts there; run with ``--steps 4060``: 400 steps per level); ``holds6`` the six
+  large offsets only (+-2.5, +-4, +-3.25 deg; ``--steps 2460``);
 * ``aprbs_chirp``: the sum of an APRBS of levels +-2 deg (holds 26..206) and a chirp of 2 deg
   in k 0.2..1.0 repeated four times.
 
@@ -58,7 +59,10 @@ BASE = {"airfoil": "naca651213", "mach": 0.82, "alpha_deg": -1.0, "grid": "coars
 START_HOLD = 60
 HOLDS = (26, 206)
 U_INF, DT = 270.0, 5e-4
-HOLD_LEVELS = (2.5, -2.5, 1.5, -1.5, 4.0, -4.0, 0.75, -0.75, 3.25, -3.25)
+HOLD_LEVELS = {
+    "holds10": (2.5, -2.5, 1.5, -1.5, 4.0, -4.0, 0.75, -0.75, 3.25, -3.25),
+    "holds6": (2.5, -2.5, 4.0, -4.0, 3.25, -3.25),
+}
 CHIRP_AMPLITUDES = {"chirp": (0.5, 1.0, 3.0, 6.0), "chirp6": (0.5, 1.0, 2.0, 3.0, 4.0, 6.0)}
 
 
@@ -104,9 +108,10 @@ def signal(name: str, n_steps: int, seed: int = 19) -> np.ndarray:
         sweep = "period" if name == "chirp8p" else "log"
         rad = chirp_signal(n_steps, amplitudes_deg=amps, start_hold=START_HOLD, sweep=sweep)
         return np.degrees(rad)
-    elif name == "holds10":
-        levels = np.repeat(HOLD_LEVELS, n // len(HOLD_LEVELS))
-        levels = np.concatenate((levels, np.full(n - levels.size, HOLD_LEVELS[-1])))
+    elif name in HOLD_LEVELS:
+        hold = HOLD_LEVELS[name]
+        levels = np.repeat(hold, n // len(hold))
+        levels = np.concatenate((levels, np.full(n - levels.size, hold[-1])))
         body = _rate_limited(levels, 1.0)
     elif name == "aprbs_chirp":
         steps = _rate_limited(aprbs(n, -2.0, 2.0, *HOLDS, seed=seed), 1.0)
@@ -114,7 +119,7 @@ def signal(name: str, n_steps: int, seed: int = 19) -> np.ndarray:
     else:
         raise SystemExit(
             f"unknown signal {name!r}: aprbs_d0, chirp, chirp6, chirp8p, chirp8l, chirp10l, "
-            "holds10, aprbs_chirp"
+            "holds10, holds6, aprbs_chirp"
         )
     return np.concatenate((np.zeros(START_HOLD), body))
 
