@@ -262,6 +262,9 @@ def stability(
         Path | None, typer.Option(help="HDF5 table (default: <model>_stability.h5).")
     ] = None,
     markdown: Annotated[Path | None, typer.Option(help="Also write the table as markdown.")] = None,
+    overwrite: Annotated[
+        bool, typer.Option(help="Replace existing outputs (never the model or a CFD file).")
+    ] = False,
 ) -> None:
     """Aerodynamic work per cycle W = closed integral of C_MH d delta (W > 0 feeds the motion)
     and the first harmonic of C_MH, CFD vs the ROM free-run on the same delta(t)
@@ -270,15 +273,20 @@ def stability(
 
     from rom.errors import RomFileError, RomInputError
     from rom.stability import evaluate_files, markdown_table, summarize
+    from solver.errors import ConfigError
+    from solver.files import claim_outputs
 
     console = Console(width=200)
+    plot = plot or model.with_name(f"{model.stem}_stability.png")
+    table = table or model.with_name(f"{model.stem}_stability.h5")
     try:
-        rows = evaluate_files(
-            model, runs, skip_periods=skip_periods, noise_factor=noise_factor,
-            plot=plot or model.with_name(f"{model.stem}_stability.png"),
-            table_path=table or model.with_name(f"{model.stem}_stability.h5"), markdown=markdown,
-        )  # fmt: skip
-    except (RomInputError, RomFileError) as err:
+        claim = claim_outputs([plot, table, markdown], inputs=[model, *runs], overwrite=overwrite)
+        with claim:
+            rows = evaluate_files(
+                model, runs, skip_periods=skip_periods, noise_factor=noise_factor, plot=plot,
+                table_path=table, markdown=markdown,
+            )  # fmt: skip
+    except (RomInputError, RomFileError, ConfigError) as err:
         _fail(console, err)
     console.print(markdown_table(rows), markup=False, highlight=False)
     s = summarize(rows, tolerance)

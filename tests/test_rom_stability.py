@@ -198,6 +198,14 @@ def test_cli_stability_on_a_linear_system(tmp_path):
     assert "goal NOT met" in result.output
     assert len(re.findall(r"\*\*opposite\*\*", md.read_text())) == 2
     assert (tmp_path / "rom_stability.png").is_file()  # the default beside the model
-    result = runner.invoke(app, ["rom", "stability", str(model), str(train)])
+    result = runner.invoke(app, ["rom", "stability", str(model), str(train), "--overwrite"])
     assert result.exit_code == 2
     assert "not a forced harmonic run" in " ".join(result.output.split())
+    # an existing output is kept unless --overwrite; the model is never an output
+    again = runner.invoke(app, ["rom", "stability", str(model), *files[-1]])
+    assert again.exit_code == 2 and "rom_stability" in again.output
+    replaced = runner.invoke(app, ["rom", "stability", str(model), *files[-1], "--overwrite"])
+    assert replaced.exit_code == 0, replaced.output
+    clash = runner.invoke(app, ["rom", "stability", str(model), *files[-1], "--table", str(model),
+                                "--overwrite"])  # fmt: skip
+    assert clash.exit_code == 2 and str(model.name) in clash.output
