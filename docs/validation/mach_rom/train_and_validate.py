@@ -13,7 +13,13 @@ on the ``--train`` Mach numbers and checked at every Mach number of ``RUNS``, he
 Writes the model (``--output``, default ``rom_mach.h5`` here) and beside it
 ``<model>_validation.json`` and ``<model>_validation.md``.
 
-    python docs/validation/mach_rom/train_and_validate.py --train 0.80,0.82,0.84
+    python docs/validation/mach_rom/train_and_validate.py --train 0.80,0.82,0.84 [--holds]
+
+``--holds``: train on each Mach number's steady holds (``HOLDS``, the holds6 signal of
+rom_stability/training_cfd.py about that Mach's equilibrium; rom_stability.md section 10) as
+well as its chirps. M 0.84's: ``training/holds6_M0.84.csv`` about 1.12 deg, ``buzzsim cfd forced
+--signal training/holds6_M0.84.csv --t-end 1.23 --mach 0.84 --alpha -1 --grid coarse -o
+training/train_holds6_M0.84.h5``.
 """
 
 from __future__ import annotations
@@ -34,6 +40,14 @@ RUNS = {
     0.82: VAL / "rom_stability" / "training" / "train_chirp6.h5",
     0.83: VAL / "rom_stability" / "mach" / "M0.83" / "train_m081.h5",
     0.84: HERE / "training" / "train_M0.84.h5",
+}
+#: Mach -> steady holds about that Mach's equilibrium (``--holds``)
+HOLDS = {
+    0.80: VAL / "rom_stability" / "mach" / "M0.80" / "train_holds6.h5",
+    0.81: VAL / "own_case" / "run_chirp" / "train_holds6.h5",
+    0.82: VAL / "rom_stability" / "training" / "train_holds6.h5",
+    0.83: VAL / "rom_stability" / "mach" / "M0.83" / "train_holds6.h5",
+    0.84: HERE / "training" / "train_holds6_M0.84.h5",
 }
 #: Mach -> forced harmonic CFD runs (+-1 and +-3 deg about the equilibrium at the spring's k;
 #: at M 0.82 the 20 runs of rom_stability/harmonic, k 0.3-0.8 x A 0.5-6 deg)
@@ -88,14 +102,16 @@ def main() -> None:
     parser.add_argument("--output", type=Path, default=HERE / "rom_mach.h5")
     parser.add_argument("--overwrite", action="store_true")
     parser.add_argument("--max-local-models", type=int, default=20)
+    parser.add_argument("--holds", action="store_true", help="train on the holds too (HOLDS)")
     args = parser.parse_args()
     train = [float(m) for m in args.train.split(",")]
-    missing = [m for m in train if not RUNS[m].is_file()]
+    files = [RUNS[m] for m in train] + ([HOLDS[m] for m in train] if args.holds else [])
+    missing = [m for m in train if not RUNS[m].is_file() or (args.holds and not HOLDS[m].is_file())]
     if missing:
-        raise SystemExit(f"no chirp run yet at Mach {missing}: run_training.sh first")
+        raise SystemExit(f"no chirp (or holds) run yet at Mach {missing}: run_training.sh first")
     start = time.perf_counter()
     if args.overwrite or not args.output.is_file():
-        train_file([RUNS[m] for m in train], args.output, input_delays=15, output_delays=15,
+        train_file(files, args.output, input_delays=15, output_delays=15,
                    n_monte_carlo=10, random_state=0, schedule="mach",
                    max_local_models=args.max_local_models, overwrite=args.overwrite)  # fmt: skip
     wall = time.perf_counter() - start
