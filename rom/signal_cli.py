@@ -2,6 +2,7 @@
 
     buzzsim signal spring --mach 0.81 --inertia 0.8            # two steady CFD runs, ~1 min
     buzzsim signal chirp --center 1.3 --steps 6000 -o chirp.csv  # the stability recipe
+    buzzsim signal holds --center 1.3 -o holds.csv               # and its steady holds
     buzzsim signal aprbs --buzz-k 0.45 --steps 6000 -o aprbs.csv
     buzzsim cfd forced --signal aprbs.csv --t-end 3.0 --mach 0.81 -o train.h5
 
@@ -142,6 +143,47 @@ def chirp(
         f"wrote {output}: {delta.size} samples, t_end = {t[-1]:g} s; {len(amps)} sweeps of k "
         f"{k_min:g}..{k_max:g} ({SWEEP_LAWS[sweep]}) at {', '.join(f'{a:g}' for a in amps)} "
         f"deg about {center:g} deg"
+    )
+
+
+@app.command()
+def holds(
+    output: Annotated[Path, typer.Option("-o", "--output", help="CSV to write (t, delta_deg).")],
+    steps: Annotated[int, typer.Option(help="Time steps after t = 0.")] = 2460,
+    dt: Annotated[float, typer.Option(help="Time step, s.")] = 5e-4,
+    offsets: Annotated[
+        str, typer.Option(help="Offsets from the centre, deg, held in this order, comma separated.")
+    ] = "2.5,-2.5,4,-4,3.25,-3.25",
+    center: Annotated[
+        float, typer.Option(help="Centre, deg: the free aileron's equilibrium of the case.")
+    ] = 0.0,
+    start_hold: Annotated[int, typer.Option(help="Steps at the centre first.")] = 60,
+    max_rate: Annotated[float, typer.Option(help="Largest change per step, deg.")] = 1.0,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing output.")] = False,
+) -> None:
+    """Steady holds at offsets from the equilibrium (`rom.signals.holds_signal`): trained
+    beside the chirps, they give the ROM the slow static hinge moment a release from a large
+    deflection starts from (docs/validation/rom_stability.md, section 10)."""
+    from rom.errors import RomInputError
+    from rom.signals import holds_signal
+    from solver.errors import ConfigError
+    from solver.files import check_outputs
+
+    try:
+        levels = tuple(float(a) for a in offsets.split(",") if a.strip())
+    except ValueError:
+        _fail(ValueError(f"--offsets {offsets!r}: expected numbers like '2.5,-2.5,4,-4'"))
+    try:
+        check_outputs([output], overwrite=overwrite)
+        delta = holds_signal(steps, offsets_deg=levels, center_deg=center,
+                             start_hold=start_hold, max_rate_deg=max_rate)  # fmt: skip
+    except (RomInputError, ConfigError) as err:
+        _fail(err)
+    t = _write_signal(output, delta, dt)
+    per = (steps + 1 - start_hold) // len(levels)
+    typer.echo(
+        f"wrote {output}: {delta.size} samples, t_end = {t[-1]:g} s; holds of {per} steps at "
+        f"{', '.join(f'{a:+g}' for a in levels)} deg about {center:g} deg"
     )
 
 

@@ -174,3 +174,44 @@ def chirp_signal(
             envelope[start : start + ramp] = np.linspace(amplitudes_deg[j - 1], amp, ramp)
     body = center_deg + envelope * np.sin(phase)
     return np.radians(np.concatenate((np.full(start_hold, float(center_deg)), body)))
+
+
+def holds_signal(
+    n_steps: int,
+    *,
+    offsets_deg: tuple[float, ...] = (2.5, -2.5, 4.0, -4.0, 3.25, -3.25),
+    center_deg: float = 0.0,
+    start_hold: int = 60,
+    max_rate_deg: float = 1.0,
+) -> np.ndarray:
+    """Training deflection (rad) at t_i = i dt, i = 0..n_steps: steady holds at offsets from a
+    centre, after ``start_hold`` steps at the centre.
+
+    delta_i = delta_c + r_i, with r following the levels offsets_deg[j], each held for
+    (n_steps + 1 - start_hold) // len(offsets_deg) steps (the remainder at the last level), at
+    most ``max_rate_deg`` per step (r_i = r_(i-1) + clip(level_i - r_(i-1), -rate, rate)).
+    After a step the transonic hinge moment creeps for hundreds of steps (the shock migrates
+    slowly), so its steady value away from the equilibrium is well above what oscillation
+    about it shows; a release from a large deflection starts from it. Holds in the training
+    data, beside chirps (`chirp_signal`), give the ROM that static moment
+    (docs/validation/rom_stability.md, section 10: 400 steps per level).
+    """
+    offsets = np.asarray(offsets_deg, dtype=float)
+    if not (offsets.size and max_rate_deg > 0 and np.all(np.isfinite(offsets))):
+        raise RomInputError(
+            f"offsets_deg={offsets_deg!r}, max_rate_deg={max_rate_deg!r}: need finite offsets "
+            "and a rate > 0"
+        )
+    if int(n_steps) != n_steps or not n_steps + 1 - start_hold >= 10 * offsets.size:
+        raise RomInputError(
+            f"n_steps={n_steps!r}: need an integer with at least 10 steps per level after "
+            f"start_hold={start_hold!r}"
+        )
+    n = int(n_steps) + 1 - start_hold
+    levels = np.repeat(offsets, n // offsets.size)
+    levels = np.concatenate((levels, np.full(n - levels.size, offsets[-1])))
+    body = np.empty(n)
+    prev = 0.0
+    for i in range(n):
+        prev = body[i] = prev + np.clip(levels[i] - prev, -max_rate_deg, max_rate_deg)
+    return np.radians(center_deg + np.concatenate((np.zeros(start_hold), body)))

@@ -133,3 +133,25 @@ def test_chirp_refuses_an_unknown_sweep(tmp_path) -> None:
     res = runner.invoke(app, ["signal", "chirp", "-o", str(tmp_path / "c.csv"), "--sweep", "cos"])
     assert res.exit_code != 0
     assert "sweep='cos'" in res.output and "'period' or 'log'" in res.output
+
+
+def test_steady_holds_reach_each_offset_at_the_rate_and_hold_it(tmp_path) -> None:
+    from rom.signals import holds_signal
+
+    offsets = (2.5, -2.5, 4.0)
+    delta = np.degrees(holds_signal(660, offsets_deg=offsets, center_deg=1.3, start_hold=60))
+    assert delta.size == 661 and np.all(delta[:60] == 1.3)
+    assert np.max(np.abs(np.diff(delta))) <= 1.0 + 1e-12  # at most 1 deg per step
+    for j, level in enumerate(offsets):  # 200 steps per level; reached after <= 7 steps
+        part = delta[60 + 200 * j + 7 : 60 + 200 * (j + 1)]
+        np.testing.assert_allclose(part, 1.3 + level, rtol=0, atol=1e-12)
+    with pytest.raises(rom.RomInputError, match="n_steps"):
+        holds_signal(70, offsets_deg=offsets)
+    out = tmp_path / "holds.csv"
+    res = runner.invoke(app, ["signal", "holds", "--center", "1.3", "--steps", "660",
+                              "--offsets", "2.5,-2.5,4", "-o", str(out)])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    np.testing.assert_allclose(table[:, 1], delta, rtol=0, atol=1e-9)
+    again = runner.invoke(app, ["signal", "holds", "--center", "1.3", "-o", str(out)])
+    assert again.exit_code == 2 and "exists" in again.output

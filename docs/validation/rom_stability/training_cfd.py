@@ -21,8 +21,9 @@ coarse grid, dt 5e-4 s), every signal about the free-aileron equilibrium delta_0
 * ``holds10``: steady holds at ten offsets from delta_0 (+-0.75, +-1.5, +-2.5, +-3.25, +-4 deg,
   in the order of ``HOLD_LEVELS``), ``(n - START_HOLD) / 10`` steps each, reached at 1 deg
   per step: the static C_MH away from delta_0, which the chirps never hold (a release from
-  4 deg starts there; run with ``--steps 4060``: 400 steps per level); ``holds6`` the six
-  large offsets only (+-2.5, +-4, +-3.25 deg; ``--steps 2460``);
+  4 deg starts there; run with ``--steps 4060``: 400 steps per level;
+  `rom.signals.holds_signal`, ``buzzsim signal holds``); ``holds6`` the six large offsets only
+  (+-2.5, +-4, +-3.25 deg; ``--steps 2460``);
 * ``aprbs_chirp``: the sum of an APRBS of levels +-2 deg (holds 26..206) and a chirp of 2 deg
   in k 0.2..1.0 repeated four times.
 
@@ -49,7 +50,7 @@ import h5py
 import numpy as np
 
 from rom import aprbs
-from rom.signals import chirp_signal
+from rom.signals import chirp_signal, holds_signal
 from solver.motion import Table
 from solver.runs import run_forced
 from solver.stepper import CfdConfig
@@ -109,10 +110,8 @@ def signal(name: str, n_steps: int, seed: int = 19) -> np.ndarray:
         rad = chirp_signal(n_steps, amplitudes_deg=amps, start_hold=START_HOLD, sweep=sweep)
         return np.degrees(rad)
     elif name in HOLD_LEVELS:
-        hold = HOLD_LEVELS[name]
-        levels = np.repeat(hold, n // len(hold))
-        levels = np.concatenate((levels, np.full(n - levels.size, hold[-1])))
-        body = _rate_limited(levels, 1.0)
+        rad = holds_signal(n_steps, offsets_deg=HOLD_LEVELS[name], start_hold=START_HOLD)
+        return np.degrees(rad)
     elif name == "aprbs_chirp":
         steps = _rate_limited(aprbs(n, -2.0, 2.0, *HOLDS, seed=seed), 1.0)
         body = steps + 2.0 * _chirp(n, 0.2, 1.0, 4)
