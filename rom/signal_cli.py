@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, NoReturn
 
 import typer
 
@@ -28,6 +28,16 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
 )
+
+
+#: options every signal command takes
+Output = Annotated[Path, typer.Option("-o", "--output", help="CSV to write (t, delta_deg).")]
+TimeStep = Annotated[float, typer.Option(help="Time step, s.")]
+Centre = Annotated[
+    float, typer.Option(help="Centre, deg: the free aileron's equilibrium of the case.")
+]
+StartHold = Annotated[int, typer.Option(help="Steps at the centre first.")]
+Overwrite = Annotated[bool, typer.Option(help="Replace an existing output.")]
 
 
 def _write_signal(output: Path, delta, dt: float):
@@ -44,16 +54,24 @@ def _write_signal(output: Path, delta, dt: float):
     return t
 
 
-def _fail(err: Exception) -> None:
+def _floats(text: str, option: str, example: str) -> tuple[float, ...]:
+    """The numbers of a comma-separated option value; a clear error naming it otherwise."""
+    try:
+        return tuple(float(a) for a in text.split(",") if a.strip())
+    except ValueError:
+        _fail(ValueError(f"{option} {text!r}: expected numbers like {example!r}"))
+
+
+def _fail(err: Exception) -> NoReturn:
     typer.echo(f"Error: {err}", err=True)
     raise typer.Exit(code=2) from None
 
 
 @app.command()
 def aprbs(
-    output: Annotated[Path, typer.Option("-o", "--output", help="CSV to write (t, delta_deg).")],
+    output: Output,
     steps: Annotated[int, typer.Option(help="Time steps after t = 0.")] = 6000,
-    dt: Annotated[float, typer.Option(help="Time step, s.")] = 5e-4,
+    dt: TimeStep = 5e-4,
     buzz_k: Annotated[
         float, typer.Option(help="Expected buzz reduced frequency k = 2 pi f c/U (sets holds).")
     ] = 0.76,
@@ -62,7 +80,7 @@ def aprbs(
     max_rate: Annotated[float, typer.Option(help="Ramp limit, deg per step.")] = 2.0,
     u_inf: Annotated[float, typer.Option(help="Free-stream speed, m/s.")] = 270.0,
     seed: Annotated[int, typer.Option(help="Seed of levels and holds.")] = 2020,
-    overwrite: Annotated[bool, typer.Option(help="Replace an existing output.")] = False,
+    overwrite: Overwrite = False,
 ) -> None:
     """A rate-limited APRBS with holds of T_B/4 .. 2 T_B of the expected buzz period.
 
@@ -97,18 +115,16 @@ SWEEP_LAWS = {"k": "k linear in time", "period": "1/k linear in time", "log": "k
 
 @app.command()
 def chirp(
-    output: Annotated[Path, typer.Option("-o", "--output", help="CSV to write (t, delta_deg).")],
+    output: Output,
     steps: Annotated[int, typer.Option(help="Time steps after t = 0.")] = 4000,
-    dt: Annotated[float, typer.Option(help="Time step, s.")] = 5e-4,
+    dt: TimeStep = 5e-4,
     amplitudes: Annotated[
         str, typer.Option(help="Amplitudes of the successive sweeps, deg, comma separated.")
     ] = "0.5,1,3,6",
     k_min: Annotated[float, typer.Option(help="Reduced frequency a sweep starts at.")] = 0.2,
     k_max: Annotated[float, typer.Option(help="Reduced frequency a sweep ends at.")] = 1.0,
-    center: Annotated[
-        float, typer.Option(help="Centre, deg: the free aileron's equilibrium of the case.")
-    ] = 0.0,
-    start_hold: Annotated[int, typer.Option(help="Steps at the centre first.")] = 60,
+    center: Centre = 0.0,
+    start_hold: StartHold = 60,
     u_inf: Annotated[float, typer.Option(help="Free-stream speed, m/s.")] = 270.0,
     sweep: Annotated[
         str,
@@ -116,7 +132,7 @@ def chirp(
                      "octave at the slow end as at the fast one; 'log': k exponential in "
                      "time, as many cycles per unit of k everywhere."),
     ] = "k",
-    overwrite: Annotated[bool, typer.Option(help="Replace an existing output.")] = False,
+    overwrite: Overwrite = False,
 ) -> None:
     """Chirps in k of growing amplitude about the equilibrium (`rom.signals.
     chirp_signal`): the training signal that gives the ROM the CFD's work per cycle."""
@@ -126,10 +142,7 @@ def chirp(
     from solver.errors import ConfigError
     from solver.files import check_outputs
 
-    try:
-        amps = tuple(float(a) for a in amplitudes.split(",") if a.strip())
-    except ValueError:
-        _fail(ValueError(f"--amplitudes {amplitudes!r}: expected numbers like '0.5,1,3,6'"))
+    amps = _floats(amplitudes, "--amplitudes", "0.5,1,3,6")
     try:
         check_outputs([output], overwrite=overwrite)
         delta = chirp_signal(
@@ -148,18 +161,16 @@ def chirp(
 
 @app.command()
 def holds(
-    output: Annotated[Path, typer.Option("-o", "--output", help="CSV to write (t, delta_deg).")],
+    output: Output,
     steps: Annotated[int, typer.Option(help="Time steps after t = 0.")] = 2460,
-    dt: Annotated[float, typer.Option(help="Time step, s.")] = 5e-4,
+    dt: TimeStep = 5e-4,
     offsets: Annotated[
         str, typer.Option(help="Offsets from the centre, deg, held in this order, comma separated.")
     ] = "2.5,-2.5,4,-4,3.25,-3.25",
-    center: Annotated[
-        float, typer.Option(help="Centre, deg: the free aileron's equilibrium of the case.")
-    ] = 0.0,
-    start_hold: Annotated[int, typer.Option(help="Steps at the centre first.")] = 60,
+    center: Centre = 0.0,
+    start_hold: StartHold = 60,
     max_rate: Annotated[float, typer.Option(help="Largest change per step, deg.")] = 1.0,
-    overwrite: Annotated[bool, typer.Option(help="Replace an existing output.")] = False,
+    overwrite: Overwrite = False,
 ) -> None:
     """Steady holds at offsets from the equilibrium (`rom.signals.holds_signal`): trained
     beside the chirps, they give the ROM the slow static hinge moment a release from a large
@@ -169,10 +180,7 @@ def holds(
     from solver.errors import ConfigError
     from solver.files import check_outputs
 
-    try:
-        levels = tuple(float(a) for a in offsets.split(",") if a.strip())
-    except ValueError:
-        _fail(ValueError(f"--offsets {offsets!r}: expected numbers like '2.5,-2.5,4,-4'"))
+    levels = _floats(offsets, "--offsets", "2.5,-2.5,4,-4")
     try:
         check_outputs([output], overwrite=overwrite)
         delta = holds_signal(steps, offsets_deg=levels, center_deg=center,
