@@ -86,11 +86,17 @@ def training_signal(
                   center_deg + delta_max_deg, min_hold, max_hold, seed=seed),
         ]
     )  # fmt: skip
-    out = np.empty(n_steps + 1)
-    out[0] = levels[0]
-    for k in range(1, n_steps + 1):
-        out[k] = out[k - 1] + np.clip(levels[k] - out[k - 1], -max_rate_deg, max_rate_deg)
-    return np.radians(out)
+    return np.radians(rate_limited(levels, max_rate_deg, start=levels[0]))
+
+
+def rate_limited(levels: np.ndarray, max_rate: float, start: float = 0.0) -> np.ndarray:
+    """The levels followed at most ``max_rate`` per sample from ``start``:
+    r_i = r_(i-1) + clip(level_i - r_(i-1), -max_rate, max_rate), r_(-1) = start."""
+    out = np.empty(len(levels))
+    prev = float(start)
+    for i, level in enumerate(levels):
+        prev = out[i] = prev + np.clip(level - prev, -max_rate, max_rate)
+    return out
 
 
 def holds_for_buzz(
@@ -210,8 +216,5 @@ def holds_signal(
     n = int(n_steps) + 1 - start_hold
     levels = np.repeat(offsets, n // offsets.size)
     levels = np.concatenate((levels, np.full(n - levels.size, offsets[-1])))
-    body = np.empty(n)
-    prev = 0.0
-    for i in range(n):
-        prev = body[i] = prev + np.clip(levels[i] - prev, -max_rate_deg, max_rate_deg)
+    body = rate_limited(levels, max_rate_deg)
     return np.radians(center_deg + np.concatenate((np.zeros(start_hold), body)))

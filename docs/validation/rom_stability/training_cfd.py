@@ -50,7 +50,7 @@ import h5py
 import numpy as np
 
 from rom import aprbs
-from rom.signals import chirp_signal, holds_signal
+from rom.signals import chirp_signal, holds_signal, rate_limited
 from solver.motion import Table
 from solver.runs import run_forced
 from solver.stepper import CfdConfig
@@ -67,15 +67,6 @@ HOLD_LEVELS = {
 CHIRP_AMPLITUDES = {"chirp": (0.5, 1.0, 3.0, 6.0), "chirp6": (0.5, 1.0, 2.0, 3.0, 4.0, 6.0)}
 
 
-def _rate_limited(levels_deg: np.ndarray, max_rate_deg: float) -> np.ndarray:
-    """Levels followed from 0 at most max_rate_deg per step."""
-    out = np.empty_like(levels_deg)
-    prev = 0.0
-    for i in range(out.size):
-        prev = out[i] = prev + np.clip(levels_deg[i] - prev, -max_rate_deg, max_rate_deg)
-    return out
-
-
 def _chirp(n: int, k0: float, k1: float, repeats: int) -> np.ndarray:
     """sin(phase) of `repeats` linear sweeps of k from k0 to k1 over n samples, phase
     continuous (phase = cumulative sum of omega dt)."""
@@ -90,7 +81,7 @@ def signal(name: str, n_steps: int, seed: int = 19) -> np.ndarray:
     """The deflection offsets from delta_0 in degrees at t_i = i dt, i = 0..n_steps."""
     n = n_steps + 1 - START_HOLD
     if name == "aprbs_d0":
-        body = _rate_limited(aprbs(n, -6.0, 6.0, *HOLDS, seed=seed), 1.0)
+        body = rate_limited(aprbs(n, -6.0, 6.0, *HOLDS, seed=seed), 1.0)
     elif name in CHIRP_AMPLITUDES:
         amps = CHIRP_AMPLITUDES[name]
         part = n // len(amps)
@@ -113,7 +104,7 @@ def signal(name: str, n_steps: int, seed: int = 19) -> np.ndarray:
         rad = holds_signal(n_steps, offsets_deg=HOLD_LEVELS[name], start_hold=START_HOLD)
         return np.degrees(rad)
     elif name == "aprbs_chirp":
-        steps = _rate_limited(aprbs(n, -2.0, 2.0, *HOLDS, seed=seed), 1.0)
+        steps = rate_limited(aprbs(n, -2.0, 2.0, *HOLDS, seed=seed), 1.0)
         body = steps + 2.0 * _chirp(n, 0.2, 1.0, 4)
     else:
         raise SystemExit(
