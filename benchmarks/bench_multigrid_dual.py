@@ -3,7 +3,7 @@ one forced buzz period of bench_buzz_period.py (NACA 65(1)-213, M 0.82, alpha -1
 delta -12/+9 deg at k = 0.76, 61 steps of Delta tau = 0.135), on one grid level, one thread.
 
     python benchmarks/bench_multigrid_dual.py [--grid medium] [--mg-cycles 20] \
-        [--limiter van_albada] [--reference-subiter 80]
+        [--limiter van_albada] [--reference-subiter 80] [--reference-drop 3]
 
 All variants start from one steady state (multigrid, 300 cycles): single grid with 30
 sub-iterations (today's default) and 80 (the converged-sub-iteration reference), and 4-level
@@ -13,7 +13,8 @@ hinge moment's response (first harmonic at the forcing frequency by least square
 and phase; peak to peak) with its difference to the 80-sub-iteration reference. Writes
 benchmarks/results/bench_multigrid_dual_<grid>.json (``_<grid>_<limiter>.json`` for another
 limiter than van_albada; with van_albada_smooth the sub-iterations converge, so the reference
-takes --reference-subiter sub-iterations to 6 orders). The cores are shared with other jobs.
+can take more: ``--reference-subiter 300 --reference-drop 6``). The cores are shared with
+other jobs.
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ def main() -> None:
     parser.add_argument("--mg-cycles", type=int, default=20)
     parser.add_argument("--limiter", default="van_albada")
     parser.add_argument("--reference-subiter", type=int, default=80)
+    parser.add_argument("--reference-drop", type=float, default=3.0)
     args = parser.parse_args()
     lim = {"limiter": args.limiter}
     base = CfdConfig(grid=args.grid, steady_max_iter=300, multigrid_levels=4, **lim)
@@ -58,7 +60,7 @@ def main() -> None:
         "lusgs_30": CfdConfig(grid=args.grid, steady_max_iter=300, subiter_max=30, **lim),
         "reference": CfdConfig(
             grid=args.grid, steady_max_iter=300, subiter_max=args.reference_subiter,
-            subiter_drop=3.0 if args.reference_subiter == 80 else 6.0, **lim,
+            subiter_drop=args.reference_drop, **lim,
         ),
         f"multigrid_{args.mg_cycles}": CfdConfig(
             grid=args.grid, steady_max_iter=300, multigrid_levels=4, subiter_max=args.mg_cycles,
@@ -67,7 +69,8 @@ def main() -> None:
     }  # fmt: skip
     out: dict = {
         "grid": args.grid, "limiter": args.limiter, "steps": n_steps,
-        "reference": f"{args.reference_subiter} LU-SGS sub-iterations",
+        "reference_settings": f"{args.reference_subiter} LU-SGS sub-iterations, stop at "
+                     f"{args.reference_drop:g} orders",
         "steady_start_drop": start.steady_result.drop_orders,
         "load_average_before": os.getloadavg(),
     }  # fmt: skip
