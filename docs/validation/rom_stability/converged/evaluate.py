@@ -9,15 +9,16 @@ dt 5e-4 s), each with the 20 forced harmonic runs about its own equilibrium
 * ``converged``: limiter van_albada_smooth (`solver.reconstruction`), up to 100 sub-iterations,
   stop at 3 orders: harmonic/, training/train_chirp8l.h5 here (run_campaign.sh).
 
-A ROM with the shipped recipe (m = n = 15 delays, 10 members, random_state 0;
-scripts/ship_stability_rom.py) is trained on each training run and compared, on W per cycle
+A ROM with the chirp8l recipe (m = n = 15 delays, 10 members, random_state 0; the shipped
+one before the steady holds of rom_stability.md section 10) is trained on each training run and compared, on W per cycle
 (`rom.stability`), with both references. The CFD campaigns are compared with each other too
-(W, first-harmonic phase of C_MH). Writes here: ``rom_chirp8l.h5`` (the converged campaign's
-ROM; the stalled one is rom/data/buzzsim_default_rom.h5), ``chirp8l_rom_stability.{h5,md,png}``
-(that ROM against its own CFD), ``cfd_vs_cfd.md`` and ``evaluation.md`` (the summary table
-and the buzz loops: each campaign's monolithic free-aileron CFD, ``../buzz/mono_M0.82_d<s>.h5``
-and run_free.sh's ``buzz/mono_M0.82_d<s>.h5``, against its ROM in the ROM FMU loop,
-`buzzsim cosim --aero rom --rom-native`, to ``buzz/rom_<campaign>_d<s>.h5``; extrema, k per
+(W, first-harmonic phase of C_MH). Writes here: ``rom_chirp8l.h5`` (the converged
+campaign's ROM; the stalled one is ../models/chirp8l_15_15_mc10.h5, the ROM shipped until
+section 10), ``chirp8l_rom_stability.{h5,md,png}`` (that ROM against its own CFD),
+``cfd_vs_cfd.md`` and ``evaluation.md`` (the summary table and the buzz loops: each
+campaign's monolithic free-aileron CFD, ``../buzz/mono_M0.82_d<s>.h5`` and run_free.sh's
+``buzz/mono_M0.82_d<s>.h5``, against its ROM in the ROM FMU loop, `buzzsim cosim --aero rom
+--rom-native`, to ``buzz/rom_<campaign>_d<s>.h5``; extrema, k per
 half-period and amplitude ratio per period as ../buzz_loops.py).
 
     python docs/validation/rom_stability/converged/evaluate.py [--seeds 1 ...]
@@ -34,9 +35,9 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
-from rom.data import DATA_DIR, DEFAULT_MODEL
-from rom.stability import evaluate_files, read_harmonic_run, response, summarize
+from rom.stability import Summary, evaluate_files, read_harmonic_run, response, summarize
 from rom.workflows import train_file
 
 HERE = Path(__file__).resolve().parent
@@ -45,10 +46,24 @@ sys.path.insert(0, str(VAL))
 from buzz_loops import describe, fmt, read_loop  # noqa: E402
 
 RECIPE = {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10, "random_state": 0}
+
+
+class Campaign(NamedTuple):
+    """One CFD campaign: its harmonic runs, chirp8l training run, ROM (RECIPE on that run)
+    and the folder of its monolithic buzz runs."""
+
+    harmonic: Path
+    training: Path
+    rom: Path
+    buzz: Path
+
+
 CAMPAIGNS = {
-    "stalled": (VAL / "harmonic", VAL / "training" / "train_chirp8l.h5", DATA_DIR / DEFAULT_MODEL),
-    "converged": (HERE / "harmonic", HERE / "training" / "train_chirp8l.h5",
-                  HERE / "rom_chirp8l.h5"),
+    # the ROM shipped until the holds (rom_stability.md section 10), RECIPE on this training run
+    "stalled": Campaign(VAL / "harmonic", VAL / "training" / "train_chirp8l.h5",
+                        VAL / "models" / "chirp8l_15_15_mc10.h5", VAL / "buzz"),
+    "converged": Campaign(HERE / "harmonic", HERE / "training" / "train_chirp8l.h5",
+                          HERE / "rom_chirp8l.h5", HERE / "buzz"),
 }  # fmt: skip
 
 
@@ -70,8 +85,8 @@ def cfd_vs_cfd() -> str:
     header = ("| A deg | k | W stalled | W converged | change | phase stalled deg | "
               "phase converged deg | median drop stalled / converged |")  # fmt: skip
     lines = [header, "|" + "---|" * 8]
-    for old_path in harmonic_runs(CAMPAIGNS["stalled"][0]):
-        path = CAMPAIGNS["converged"][0] / old_path.name.replace(".h5", "_s100.h5")
+    for old_path in harmonic_runs(CAMPAIGNS["stalled"].harmonic):
+        path = CAMPAIGNS["converged"].harmonic / old_path.name.replace(".h5", "_s100.h5")
         if not path.is_file():
             continue
         old, run = read_harmonic_run(old_path), read_harmonic_run(path)
@@ -103,11 +118,12 @@ def buzz_loops() -> list[str]:
     rows = ["| campaign | loop | delta_start | t_end s | extrema deg | k | ratio per period |",
             "|---|---|---|---|---|---|---|"]  # fmt: skip
     for start in (4, 2):
-        for name, (folder, _, rom) in CAMPAIGNS.items():
-            with h5py.File(folder / "equilibrium.h5", "r") as f:
+        for name, campaign in CAMPAIGNS.items():
+            with h5py.File(campaign.harmonic / "equilibrium.h5", "r") as f:
                 d0 = float(f.attrs["delta_0"])
-            mono = (VAL if name == "stalled" else HERE) / "buzz" / f"mono_M0.82_d{start}.h5"
-            for loop, path in (("monolithic CFD", mono), ("ROM FMU", rom_loop(rom, name, start))):
+            mono = campaign.buzz / f"mono_M0.82_d{start}.h5"
+            rom = rom_loop(campaign.rom, name, start)
+            for loop, path in (("monolithic CFD", mono), ("ROM FMU", rom)):
                 if not path.is_file():
                     print(f"{path}: missing", file=sys.stderr)
                     continue
@@ -127,38 +143,40 @@ def _median_drop(path: Path) -> float:
         return float(np.median(f["history/drop_orders"][1:]))
 
 
+def summary_row(rom: str, reference: str, s: Summary) -> str:
+    """One row of the evaluation table."""
+    return (f"| {rom} | {reference} | {s.n_within} of {s.n_significant} | "
+            f"{s.n_same_verdict} of {s.n_significant} | {s.max_abs_rel_error:.0%} |")  # fmt: skip
+
+
 def seed_row(name: str, seed: int) -> str:
     """W summary of the recipe with random_state `seed` on campaign `name` (own CFD)."""
-    folder, data, _ = CAMPAIGNS[name]
+    campaign = CAMPAIGNS[name]
     model = HERE / "seeds" / f"rom_{name}_rs{seed}.h5"
     if not model.is_file():
         model.parent.mkdir(exist_ok=True)
-        train_file([data], model, **{**RECIPE, "random_state": seed})
-    s = summarize(evaluate_files(model, harmonic_runs(folder)))
-    return (f"| {name} (random_state {seed}) | {name} | {s.n_within} of {s.n_significant} | "
-            f"{s.n_same_verdict} of {s.n_significant} | {s.max_abs_rel_error:.0%} |")  # fmt: skip
+        train_file([campaign.training], model, **{**RECIPE, "random_state": seed})
+    s = summarize(evaluate_files(model, harmonic_runs(campaign.harmonic)))
+    return summary_row(f"{name} (random_state {seed})", name, s)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, nargs="*", default=[])
     args = parser.parse_args()
-    model = CAMPAIGNS["converged"][2]
-    if not model.is_file():
-        train_file([CAMPAIGNS["converged"][1]], model, **RECIPE)
+    converged = CAMPAIGNS["converged"]
+    if not converged.rom.is_file():
+        train_file([converged.training], converged.rom, **RECIPE)
     stem = HERE / "chirp8l_rom_stability"
     lines = ["| ROM trained on | CFD reference | W within 20 % | same verdict | worst |",
              "|---|---|---|---|---|"]  # fmt: skip
-    for train_name, (_, _, rom) in CAMPAIGNS.items():
-        for ref_name, (folder, _, _) in CAMPAIGNS.items():
+    for train_name, trained in CAMPAIGNS.items():
+        for ref_name, reference in CAMPAIGNS.items():
             own = train_name == ref_name == "converged"
             outputs = {"plot": stem.with_suffix(".png"), "table_path": stem.with_suffix(".h5"),
                        "markdown": stem.with_suffix(".md")} if own else {}  # fmt: skip
-            s = summarize(evaluate_files(rom, harmonic_runs(folder), **outputs))
-            lines.append(
-                f"| {train_name} | {ref_name} | {s.n_within} of {s.n_significant} | "
-                f"{s.n_same_verdict} of {s.n_significant} | {s.max_abs_rel_error:.0%} |"
-            )
+            rows = evaluate_files(trained.rom, harmonic_runs(reference.harmonic), **outputs)
+            lines.append(summary_row(train_name, ref_name, summarize(rows)))
     lines += [seed_row(name, seed) for seed in args.seeds for name in CAMPAIGNS]
     lines += ["", *buzz_loops()]
     _write(HERE / "cfd_vs_cfd.md", cfd_vs_cfd())
