@@ -54,6 +54,11 @@ DEFLECTION_LIMIT = typer.Option(
     15.0, "--deflection-limit", help="Largest |delta| the run may reach, deg (at most 30)."
 )
 REYNOLDS = typer.Option(20.7e6, "--reynolds", help="Reynolds number on the chord.")
+SA_VARIANT = typer.Option(
+    "sa", "--sa-variant",
+    help="With --model rans-sa: sa (the validated default), sa-noft2, sa-r (Dacles-Mariani "
+    "rotation correction) or sa-comp (compressibility correction); solver.turbulence.",
+)  # fmt: skip
 OVERWRITE = typer.Option(
     False, "--overwrite", help="Replace an existing output (never one that is also an input)."
 )
@@ -207,6 +212,7 @@ def steady(
     steady_iter: int = STEADY_ITER,
     drop: float = typer.Option(8.0, "--drop", help="Stop at this many orders of residual drop."),
     limiter: str = LIMITER,
+    sa_variant: str = SA_VARIANT,
     overwrite: bool = OVERWRITE,
     multigrid: bool = typer.Option(
         False,
@@ -220,7 +226,7 @@ def steady(
             airfoil=airfoil, mach=mach, alpha_deg=alpha, grid=grid, model=model,
             reynolds=reynolds, delta_start=math.radians(delta), parallel=parallel,
             steady_max_iter=steady_iter, steady_drop=drop, multigrid_levels=4 if multigrid else 0,
-            limiter=limiter,
+            limiter=limiter, sa_variant=sa_variant,
         )  # fmt: skip
         from solver.runs import run_steady
 
@@ -263,6 +269,7 @@ def forced(
     subiter: int = SUBITER,
     subiter_drop: float = SUBITER_DROP,
     limiter: str = LIMITER,
+    sa_variant: str = SA_VARIANT,
     resume: Path = RESUME,
     checkpoint_every: int = CHECKPOINT_EVERY,
     deflection_limit: float = DEFLECTION_LIMIT,
@@ -279,7 +286,7 @@ def forced(
             airfoil=airfoil, mach=mach, alpha_deg=alpha, grid=grid, dt=dt, parallel=parallel,
             model=model, reynolds=reynolds,
             steady_max_iter=steady_iter, subiter_max=subiter, subiter_drop=subiter_drop,
-            limiter=limiter, deflection_limit_deg=deflection_limit,
+            limiter=limiter, sa_variant=sa_variant, deflection_limit_deg=deflection_limit,
         )  # fmt: skip
         motion = _motion(signal, k, delta_min, delta_max, cfg.u_inf)
         if isinstance(motion, Table):
@@ -323,6 +330,7 @@ def free(
     subiter: int = SUBITER,
     subiter_drop: float = SUBITER_DROP,
     limiter: str = LIMITER,
+    sa_variant: str = SA_VARIANT,
     resume: Path = RESUME,
     checkpoint_every: int = CHECKPOINT_EVERY,
     deflection_limit: float = DEFLECTION_LIMIT,
@@ -342,6 +350,7 @@ def free(
             model=model, reynolds=reynolds,
             delta_start=math.radians(delta_start), steady_max_iter=steady_iter,
             subiter_max=subiter, subiter_drop=subiter_drop, limiter=limiter,
+            sa_variant=sa_variant,
             deflection_limit_deg=deflection_limit,
         )  # fmt: skip
         with _progress("free") as progress:

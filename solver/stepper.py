@@ -52,7 +52,7 @@ from solver.multigrid import (
 from solver.reconstruction import limiter_id
 from solver.residual import Residual
 from solver.state import Nondim
-from solver.turbulence import NUT_FREESTREAM_RATIO
+from solver.turbulence import NUT_FREESTREAM_RATIO, sa_variant
 from solver.viscous import ViscousResidual, friction_loads
 
 MODELS = ("euler", "rans-sa")
@@ -90,7 +90,9 @@ class CfdConfig:
 
     Flow: airfoil (naca651213, rae2822, any NACA 4-digit), mach, alpha_deg, u_inf (m/s),
     reynolds (sets rho_inf, q_inf via `FreeStream`; and the viscosity for rans-sa), model
-    ("euler", or "rans-sa": Navier-Stokes with Spalart-Allmaras, `solver.viscous`).
+    ("euler", or "rans-sa": Navier-Stokes with Spalart-Allmaras, `solver.viscous`), sa_variant
+    (rans-sa only: "sa", the validated default, or "sa-noft2", "sa-r", "sa-comp",
+    `solver.turbulence.SA_VARIANTS`).
     Grid: grid level (coarse/medium/fine), farfield_radius (chords, None = GridSpec default),
     wake_spacing_growth q: growth of the first wall-normal step along the wake cut per wake cell
     of the coarse level (1 keeps the wall spacing along the cut; None: the model's default,
@@ -124,6 +126,7 @@ class CfdConfig:
     u_inf: float = 270.0
     reynolds: float = 20.7e6
     model: str = "euler"
+    sa_variant: str = "sa"
     farfield_radius: float | None = None
     farfield_vortex: bool = True
     wake_spacing_growth: float | None = None
@@ -166,6 +169,14 @@ class CfdConfig:
         if not 0.0 <= self.entropy_fix < 1.0:
             raise ConfigError(f"entropy_fix={self.entropy_fix!r} is not allowed: need [0, 1)")
         limiter_id(self.limiter)
+        try:
+            sa_variant(self.sa_variant)
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
+        if self.sa_variant != "sa" and self.model != "rans-sa":
+            raise ConfigError(
+                f"sa_variant={self.sa_variant!r} needs model 'rans-sa' (model is {self.model!r})"
+            )
         levels = self.multigrid_levels
         if not (isinstance(levels, int) and (levels == 0 or levels >= 2)):
             raise ConfigError(
@@ -267,7 +278,8 @@ class CfdStepper:
         if config.model == "rans-sa":
             self.op: Residual = ViscousResidual(
                 self.geo.shape, self.far, mach=config.mach, reynolds=config.reynolds,
-                t_inf=self.fs.t_inf, turbulence="sa", parallel=config.parallel, **numerics,
+                t_inf=self.fs.t_inf, turbulence=config.sa_variant, parallel=config.parallel,
+                **numerics,
             )  # fmt: skip
         else:
             self.op = Residual(self.geo.shape, self.far, parallel=config.parallel, **numerics)

@@ -52,11 +52,14 @@ from solver.state import GM1, NG, NVAR_EULER
 from solver.turbulence import (
     CB2,
     NUT_FREESTREAM_RATIO,
+    SA_VARIANTS,
     SIGMA,
     diffusion_coefficient,
     eddy_viscosity,
+    production_rate,
     sa_diffusion_flux,
     sa_source,
+    sa_variant,
 )
 from solver.walldistance import WallDistance
 
@@ -65,7 +68,7 @@ PRANDTL = 0.72
 PRANDTL_TURB = 0.9
 CP_FACTOR = GAMMA / GM1  # c_p T = CP_FACTOR p / rho
 NGRAD = 4  # gradients of u, v, a = p / rho, nu~
-TURBULENCE_MODELS = ("laminar", "sa")
+TURBULENCE_MODELS = ("laminar", *SA_VARIANTS)
 
 
 @njit(cache=True, inline="always")
@@ -360,9 +363,10 @@ def viscous_fluxes_parallel(
 
 
 @njit(cache=True)
-def sa_sources(w, grad, vol, mu_p, dist, res, jac) -> None:
-    """res[..., nu~] -= V (rho (P - D) + cb2/sigma rho |grad nu~|^2) (solver.turbulence);
-    jac = V rho J, the implicit coefficient of the destruction-production balance."""
+def sa_sources(w, grad, vol, mu_p, dist, ct3, c_rot, c5, res, jac) -> None:
+    """res[..., nu~] -= V (rho (P - D) + cb2/sigma rho |grad nu~|^2) (solver.turbulence, with
+    the variant's ct3, c_rot, c5: `SaVariant`); jac = V rho J, the implicit coefficient of the
+    destruction-production balance."""
     ni, nj = vol.shape
     k = NVAR_EULER
     for i in range(ni):
@@ -370,8 +374,12 @@ def sa_sources(w, grad, vol, mu_p, dist, res, jac) -> None:
             pi, pj = i + NG, j + NG
             rho = w[pi, pj, 0]
             g = grad[i, j]
-            omega = abs(g[1, 0] - g[0, 1])
-            p, d, jc = sa_source(w[pi, pj, k], mu_p[pi, pj] / rho, omega, dist[i, j])
+            ux, uy, vx, vy = g[0, 0], g[0, 1], g[1, 0], g[1, 1]
+            rate = production_rate(ux, uy, vx, vy, c_rot)
+            comp = 0.0
+            if c5 != 0.0:  # c5 |grad u|^2 / a^2, a^2 = gamma p / rho
+                comp = c5 * (ux * ux + uy * uy + vx * vx + vy * vy) * rho / (GAMMA * w[pi, pj, 3])
+            p, d, jc = sa_source(w[pi, pj, k], mu_p[pi, pj] / rho, rate, dist[i, j], ct3, comp)
             cb2 = CB2 / SIGMA * (g[3, 0] * g[3, 0] + g[3, 1] * g[3, 1])
             res[i, j, k] -= vol[i, j] * rho * (p - d + cb2)
             jac[i, j] = vol[i, j] * jc
@@ -447,8 +455,9 @@ class ViscousResidual(Residual):
         nvar variables (nu~_inf = 3 / Re appended to the state for SA).
     mach, reynolds : free-stream Mach and Reynolds numbers (Re on c_ref).
     t_inf : free-stream temperature in K (for Sutherland's S / T_inf).
-    turbulence : "laminar" or "sa" (adds the SA working variable rho nu~ as the fifth
-        conserved variable; free stream nu~ = 3 nu_inf).
+    turbulence : "laminar", "sa" or an SA variant of `solver.turbulence.SA_VARIANTS`
+        ("sa-noft2", "sa-r", "sa-comp"): SA adds its working variable rho nu~ as the fifth
+        conserved variable; free stream nu~ = 3 nu_inf.
     noslip : (ni,) bool, no-slip faces among the j = 0 WALL faces (default: all WALL faces).
     limiter, entropy_fix, parallel : as `solver.residual.Residual` (parallel: gradients and
         viscous fluxes also on numba threads; sources and properties on one).
@@ -474,7 +483,8 @@ class ViscousResidual(Residual):
             )
         if not reynolds > 0.0:
             raise ValueError(f"reynolds={reynolds!r} is not allowed: need > 0")
-        self.sa = turbulence == "sa"
+        self.sa = turbulence != "laminar"
+        self.sa_constants = sa_variant(turbulence) if self.sa else None
         nvar = NVAR_EULER + 1 if self.sa else NVAR_EULER
         self.nu_tilde_inf = NUT_FREESTREAM_RATIO / reynolds if self.sa else 0.0
         if not isinstance(far, FarField):
@@ -539,8 +549,9 @@ class ViscousResidual(Residual):
             else:
                 self.wall_distance.update(geo)
             sa_sources(
-                w, self.grad, geo.vol, self.mu, self.wall_distance.distance, res, self.sa_jac
-            )
+                w, self.grad, geo.vol, self.mu, self.wall_distance.distance,
+                *self.sa_constants, res, self.sa_jac,
+            )  # fmt: skip
 
     # -- LU-SGS hooks (solver.integrators.LuSgs) ----------------------------------------------
     def add_spectral_radii(self, geo: FvGeometry, ri: np.ndarray, rj: np.ndarray) -> None:

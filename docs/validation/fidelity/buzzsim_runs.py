@@ -8,7 +8,10 @@ reuse docs/validation/rans/ (naca651213_cmh_sa_coarse_q1.3.h5, naca0012_sa_a10_c
 same code path, same grids).
 
     NUMBA_NUM_THREADS=1 python docs/validation/fidelity/buzzsim_runs.py [--cases m082_am1_d+0,...]
-        [--level coarse] [--iters 5000] [--piece 250]
+        [--level coarse] [--iters 5000] [--piece 250] [--wake-growth 1] [--sa-variant sa-noft2]
+
+--sa-variant runs one of the SA variants of `solver.turbulence` (issue 15 item 4); its files
+carry the variant's name.
 """
 
 from __future__ import annotations
@@ -28,8 +31,10 @@ from of_case import CASES  # noqa: E402
 from steady_runs import steady_in_pieces  # noqa: E402
 
 
-def output(name: str, level: str, wake_growth: float = 1.0) -> Path:
-    return HERE / f"buzzsim_{name}_{level}_q{wake_growth:g}.h5"
+def output(name: str, level: str, wake_growth: float = 1.0, sa_variant: str = "sa") -> Path:
+    """The run file; an SA variant other than the default is named in it."""
+    variant = "" if sa_variant == "sa" else f"_{sa_variant}"
+    return HERE / f"buzzsim_{name}_{level}_q{wake_growth:g}{variant}.h5"
 
 
 def main() -> None:
@@ -40,13 +45,17 @@ def main() -> None:
     parser.add_argument("--iters", type=int, default=5000)
     parser.add_argument("--piece", type=int, default=250)
     parser.add_argument("--wake-growth", type=float, default=1.0, help="the grid's q")
+    parser.add_argument(
+        "--sa-variant", default="sa", help="SA variant (solver.turbulence.SA_VARIANTS)"
+    )
     args = parser.parse_args()
     for name in args.cases.split(","):
         cfg = dataclasses.replace(
             CASES[name].config(args.level, args.wake_growth), implicit="line", cfl_start=1.0,
             cfl_max=20.0, cfl_growth=1.05, steady_max_iter=args.iters, steady_drop=8.0,
+            sa_variant=args.sa_variant,
         )  # fmt: skip
-        out = output(name, args.level, args.wake_growth)
+        out = output(name, args.level, args.wake_growth, args.sa_variant)
         pieces_file = out.with_suffix(".pieces.json")
         pieces = json.loads(pieces_file.read_text()) if pieces_file.is_file() else []
 

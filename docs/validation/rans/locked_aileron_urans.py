@@ -7,16 +7,20 @@ iterate: a steady flow keeps CL and C_MH constant, a buffeting one oscillates at
 frequency (transonic buffet: k ~ 0.4-0.6 on the full chord for such sections).
 
     python docs/validation/rans/locked_aileron_urans.py [--grid medium] [--t-end 0.2]
-        [--wake-growth q]
+        [--wake-growth q] [--mach 0.82 --alpha -1 --delta 2] [--subiter 80 --subiter-drop 3]
+        [--limiter van_albada_smooth] [--sa-variant sa-noft2]
 
-writes locked_aileron_urans_<grid>[_q<q>].h5 / .png / .md next to this file (resumes its
-checkpoint); without --wake-growth the grid takes the solver's default wake-cut spacing (the
-committed medium run of the second session predates that default: q = 1).
+writes locked_aileron_urans_<grid>[_q<q>][_<case>].h5 / .png / .md next to this file (resumes
+its checkpoint); <case> names whatever differs from the M 0.80, alpha 0, delta 0, 20
+sub-iteration defaults (e.g. m0.82_am1_d+2_sub80). Without --wake-growth the grid takes the
+solver's default wake-cut spacing (the committed medium run of the second session predates that
+default: q = 1). Issue 15 item 2 runs it at the buzz case, M 0.82, alpha -1.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 import matplotlib
@@ -39,16 +43,27 @@ def main() -> None:
     parser.add_argument("--t-end", type=float, default=0.2)
     parser.add_argument("--steady-iter", type=int, default=1500)
     parser.add_argument("--wake-growth", type=float, default=None, help="wake_spacing_growth")
+    parser.add_argument("--mach", type=float, default=0.80)
+    parser.add_argument("--alpha", type=float, default=0.0, help="deg")
+    parser.add_argument("--delta", type=float, default=0.0, help="the held deflection, deg")
+    parser.add_argument("--subiter", type=int, default=20, help="most sub-iterations per step")
+    parser.add_argument("--subiter-drop", type=float, default=3.0, help="orders that end a step")
+    parser.add_argument("--limiter", default="van_albada")
+    parser.add_argument("--sa-variant", default="sa")
     args = parser.parse_args()
     name = f"{args.grid}" + ("" if args.wake_growth is None else f"_q{args.wake_growth:g}")
+    name += _case_tag(args)
     cfg = CfdConfig(
-        airfoil="naca651213", mach=0.80, alpha_deg=0.0, grid=args.grid, model="rans-sa",
-        subiter_max=20, steady_max_iter=args.steady_iter, wake_spacing_growth=args.wake_growth,
+        airfoil="naca651213", mach=args.mach, alpha_deg=args.alpha, grid=args.grid,
+        model="rans-sa", subiter_max=args.subiter, subiter_drop=args.subiter_drop,
+        steady_max_iter=args.steady_iter, wake_spacing_growth=args.wake_growth,
+        limiter=args.limiter, sa_variant=args.sa_variant,
     )  # fmt: skip
     out = HERE / f"locked_aileron_urans_{name}.h5"
     ckpt = out.with_suffix(".checkpoint.h5")
+    delta = math.radians(args.delta)
     run_forced(
-        cfg, Step(0.0, 0.0), args.t_end, out, checkpoint_every=50,
+        cfg, Step(delta, delta), args.t_end, out, checkpoint_every=50,
         resume=ckpt if ckpt.is_file() else None, overwrite=True,
     )  # fmt: skip
     h = read_history(out)
@@ -63,11 +78,15 @@ def main() -> None:
         rows.append(
             f"| {quantity} | {y[1]:.5f} | {y[late].mean():.5f} | {np.ptp(y[late]):.5f} | {k:.3f} |"
         )
-    rows.append(f"| sub-iteration drop, mean | {h['residual_drop'][1:].mean():.2f} | | | |")
+    drops = h["residual_drop"][1:]
+    rows.append(f"| sub-iteration drop, mean | {drops.mean():.2f} | | | |")
+    rows.append(f"| sub-iteration drop, least | {drops.min():.2f} | | | |")
+    case = f"M {args.mach:.2f}, alpha {args.alpha:g}, delta held at {args.delta:g} deg"
     text = write_table(
         HERE / f"locked_aileron_urans_{name}.md",
-        f"NACA 65(1)-213, M 0.80, alpha 0, delta held at 0, URANS-SA, {args.grid} grid, "
-        f"wake_spacing_growth {cfg.wake_growth:g}",
+        f"NACA 65(1)-213, {case}, URANS-{args.sa_variant.upper()}, {args.grid} grid, "
+        f"wake_spacing_growth {cfg.wake_growth:g}, at most {args.subiter} sub-iterations "
+        f"({args.subiter_drop:g} orders), limiter {args.limiter}",
         rows,
     )
     print(text)
@@ -77,9 +96,23 @@ def main() -> None:
         ax.set_ylabel(quantity)
         ax.grid(True)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle(f"Locked aileron, M 0.80, alpha 0, URANS-SA, {name} grid, q {cfg.wake_growth:g}")
+    fig.suptitle(f"Locked aileron, {case}, URANS, {name}, q {cfg.wake_growth:g}", fontsize=9)
     fig.tight_layout()
     fig.savefig(HERE / f"locked_aileron_urans_{name}.png", dpi=120)
+
+
+def _case_tag(args: argparse.Namespace) -> str:
+    """'' for the original M 0.80 case, else what differs: _m0.82_am1_d+2_sub80_..."""
+    tag = ""
+    if (args.mach, args.alpha, args.delta) != (0.80, 0.0, 0.0):
+        tag += f"_m{args.mach:.2f}_a{args.alpha:g}_d{args.delta:+g}".replace("_a-", "_am")
+    if args.subiter != 20:
+        tag += f"_sub{args.subiter}"
+    if args.limiter != "van_albada":
+        tag += f"_{args.limiter}"
+    if args.sa_variant != "sa":
+        tag += f"_{args.sa_variant}"
+    return tag
 
 
 if __name__ == "__main__":
