@@ -17,6 +17,11 @@ M_H^{n+1} (strong coupling): at convergence flow and structure satisfy their BDF
 t^{n+1} together. A run starts from rest at delta_start (static past: delta^{n-1} = delta^n,
 omega = 0): the aileron is held until t = 0 and released, a kink in delta'' that the BDF2
 start resolves to first order in dt (second order with an exact history level).
+
+With scheme "bdf1" (implicit Euler, the flow's BDF1 option) both equations use
+(x^{n+1} - x^n) / dt instead, so that
+
+    delta^{n+1} = [M_H^{n+1} + I_H omega^n / dt + I_H delta^n / dt^2] / [I_H / dt^2 + k].
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 from solver.errors import ConfigError
+from solver.integrators import check_time_scheme
 
 
 @dataclass
@@ -34,7 +40,8 @@ class FreeAileron:
     Parameters
     ----------
     inertia : I_H > 0; stiffness : k >= 0; delta_start : initial deflection (rad);
-    q_inf : dynamic pressure; c_ref : reference chord.
+    q_inf : dynamic pressure; c_ref : reference chord; scheme : "bdf2" or "bdf1", the flow's
+    time scheme (module docstring).
     """
 
     inertia: float
@@ -42,8 +49,10 @@ class FreeAileron:
     delta_start: float
     q_inf: float
     c_ref: float = 1.0
+    scheme: str = "bdf2"
 
     def __post_init__(self) -> None:
+        check_time_scheme(self.scheme)
         if not self.inertia > 0.0:
             raise ConfigError(f"inertia={self.inertia!r} kg m^2 is not allowed: need > 0")
         if not self.stiffness >= 0.0:
@@ -63,8 +72,11 @@ class FreeAileron:
         return cmh * self.q_inf * self.c_ref**2
 
     def delta_next(self, moment: float, dt: float) -> float:
-        """delta^{n+1} of the BDF2 hinge equation for the moment M_H^{n+1} (module docstring)."""
+        """delta^{n+1} of the hinge equation for the moment M_H^{n+1} (module docstring)."""
         i, k = self.inertia, self.stiffness
+        if self.scheme == "bdf1":
+            rhs = moment + i * self.omega_n / dt + i * self.delta_n / (dt * dt)
+            return rhs / (i / (dt * dt) + k)
         rhs = (
             moment
             + i * (4.0 * self.omega_n - self.omega_nm1) / (2.0 * dt)
@@ -74,7 +86,10 @@ class FreeAileron:
 
     def accept(self, delta_next: float, dt: float) -> None:
         """Shift the time levels after the step to delta_next is complete."""
-        omega_next = (3.0 * delta_next - 4.0 * self.delta_n + self.delta_nm1) / (2.0 * dt)
+        if self.scheme == "bdf1":
+            omega_next = (delta_next - self.delta_n) / dt
+        else:
+            omega_next = (3.0 * delta_next - 4.0 * self.delta_n + self.delta_nm1) / (2.0 * dt)
         self.delta_nm1, self.delta_n = self.delta_n, delta_next
         self.omega_nm1, self.omega_n = self.omega_n, omega_next
 

@@ -1,4 +1,4 @@
-"""Moving mesh (ALE) with the discrete geometric conservation law (GCL) of BDF2.
+"""Moving mesh (ALE) with the discrete geometric conservation law (GCL) of BDF2 (or BDF1).
 
 The face grid flux of a face is its swept area per time. A face moving from (a0, b0) to
 (a1, b1) sweeps the signed area of the quadrilateral a0, a1, b1, b0, positive when it moves
@@ -17,6 +17,8 @@ to round-off, so a uniform flow stays uniform on a moving, deforming mesh (Thoma
 AIAA J. 17(10), 1979; Koobus & Farhat, CMAME 170, 1999).
 
 A static past (the start of an unsteady run from a steady solution) has A^{n-1->n} = 0.
+With the BDF1 scheme (`solver.integrators.TIME_SCHEMES`) the face grid flux is
+w_f = A_f^{n->n+1} / dt, and (V^{n+1} - V^n) / dt = sum_f w_f holds the same way.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from solver.fvgeometry import FvGeometry
+from solver.integrators import check_time_scheme
 
 
 @njit(cache=True)
@@ -52,14 +55,16 @@ def swept_areas_into(x0, y0, x1, y1, ai, aj) -> None:
 
 
 class MovingMesh:
-    """Node positions at t^n and the swept areas of the last step, for BDF2 grid fluxes.
+    """Node positions at t^n and the swept areas of the last step, for BDF2 (BDF1) grid fluxes.
 
     Parameters
     ----------
     x, y : nodes at the current time level t^n (a static past is assumed).
+    scheme : "bdf2" or "bdf1", the flow's time scheme (the GCL is that scheme's).
     """
 
-    def __init__(self, x: np.ndarray, y: np.ndarray) -> None:
+    def __init__(self, x: np.ndarray, y: np.ndarray, scheme: str = "bdf2") -> None:
+        self.scheme = check_time_scheme(scheme)
         self.x_n = np.array(x, dtype=np.float64, order="C")
         self.y_n = np.array(y, dtype=np.float64, order="C")
         ni, nj = self.x_n.shape[0] - 1, self.x_n.shape[1] - 1
@@ -69,11 +74,16 @@ class MovingMesh:
         self.aj_new = np.zeros((ni, nj + 1))
 
     def set_trial_nodes(self, x1: np.ndarray, y1: np.ndarray, dt: float, geo: FvGeometry) -> None:
-        """Put the nodes of t^{n+1} into geo (metrics at t^{n+1}) with BDF2 face grid fluxes."""
+        """Put the nodes of t^{n+1} into geo (metrics at t^{n+1}) with the scheme's face grid
+        fluxes (module docstring)."""
         swept_areas_into(self.x_n, self.y_n, x1, y1, self.ai_new, self.aj_new)
         geo.update_nodes(x1, y1)
-        geo.wi[...] = (3.0 * self.ai_new - self.ai_old) / (2.0 * dt)
-        geo.wj[...] = (3.0 * self.aj_new - self.aj_old) / (2.0 * dt)
+        if self.scheme == "bdf2":
+            geo.wi[...] = (3.0 * self.ai_new - self.ai_old) / (2.0 * dt)
+            geo.wj[...] = (3.0 * self.aj_new - self.aj_old) / (2.0 * dt)
+        else:
+            geo.wi[...] = self.ai_new / dt
+            geo.wj[...] = self.aj_new / dt
 
     def accept(self, x1: np.ndarray, y1: np.ndarray) -> None:
         """The step to the trial nodes x1, y1 is done: they become t^n."""

@@ -54,6 +54,11 @@ DEFLECTION_LIMIT = typer.Option(
     15.0, "--deflection-limit", help="Largest |delta| the run may reach, deg (at most 30)."
 )
 REYNOLDS = typer.Option(20.7e6, "--reynolds", help="Reynolds number on the chord.")
+TIME_SCHEME = typer.Option(
+    "bdf2", "--time-scheme",
+    help="bdf2 (second order, the default) or bdf1 (implicit Euler, the paper's Fluent "
+    "setting); flow, mesh and hinge equation alike.",
+)  # fmt: skip
 SA_VARIANT = typer.Option(
     "sa", "--sa-variant",
     help="With --model rans-sa: sa (the validated default), sa-noft2, sa-r (Dacles-Mariani "
@@ -270,6 +275,7 @@ def forced(
     subiter_drop: float = SUBITER_DROP,
     limiter: str = LIMITER,
     sa_variant: str = SA_VARIANT,
+    time_scheme: str = TIME_SCHEME,
     resume: Path = RESUME,
     checkpoint_every: int = CHECKPOINT_EVERY,
     deflection_limit: float = DEFLECTION_LIMIT,
@@ -287,6 +293,7 @@ def forced(
             model=model, reynolds=reynolds,
             steady_max_iter=steady_iter, subiter_max=subiter, subiter_drop=subiter_drop,
             limiter=limiter, sa_variant=sa_variant, deflection_limit_deg=deflection_limit,
+            time_scheme=time_scheme,
         )  # fmt: skip
         motion = _motion(signal, k, delta_min, delta_max, cfg.u_inf)
         if isinstance(motion, Table):
@@ -331,6 +338,7 @@ def free(
     subiter_drop: float = SUBITER_DROP,
     limiter: str = LIMITER,
     sa_variant: str = SA_VARIANT,
+    time_scheme: str = TIME_SCHEME,
     resume: Path = RESUME,
     checkpoint_every: int = CHECKPOINT_EVERY,
     deflection_limit: float = DEFLECTION_LIMIT,
@@ -350,7 +358,7 @@ def free(
             model=model, reynolds=reynolds,
             delta_start=math.radians(delta_start), steady_max_iter=steady_iter,
             subiter_max=subiter, subiter_drop=subiter_drop, limiter=limiter,
-            sa_variant=sa_variant,
+            sa_variant=sa_variant, time_scheme=time_scheme,
             deflection_limit_deg=deflection_limit,
         )  # fmt: skip
         with _progress("free") as progress:

@@ -1,4 +1,4 @@
-"""Implicit pseudo-time stepping (LU-SGS) for steady runs and BDF2 dual time stepping.
+"""Implicit pseudo-time stepping (LU-SGS) for steady runs and BDF2 / BDF1 dual time stepping.
 
 Pseudo-time iteration for  V dq/dtau + R*(q) = 0  (R* = R for steady runs, the BDF2 residual
 below for unsteady ones), one implicit Euler step linearised with the approximate flux Jacobian
@@ -21,6 +21,10 @@ Dual time stepping (Jameson, AIAA 91-1596), BDF2 on a moving mesh:
 
     R*(q) = (3 V^{n+1} q - 4 V^n q^n + V^{n-1} q^{n-1}) / (2 dt) + R(q),        (b = 3/2)
 
+or, with time_scheme "bdf1" (implicit Euler, first order: the paper's Fluent setting),
+
+    R*(q) = (V^{n+1} q - V^n q^n) / dt + R(q),                                   (b = 1)
+
 sub-iterated in pseudo time until the RMS of the density residual R*/V dropped by
 `subiter_drop` orders below its first value, or `subiter_max` sub-iterations.
 """
@@ -42,6 +46,7 @@ from solver.state import GM1, NG, NVAR_EULER
 
 GAMMA = GM1 + 1.0
 IMPLICIT_SCHEMES = ("line", "line-fast", "lusgs")
+TIME_SCHEMES = ("bdf2", "bdf1")
 
 
 @dataclass(frozen=True)
@@ -780,6 +785,26 @@ def _add_bdf2(res, q, vol, vq_n, vq_nm1, dt) -> None:
                 res[i, j, k] += c * (v3 * q[i, j, k] - 4.0 * vq_n[i, j, k] + vq_nm1[i, j, k])
 
 
+@njit(cache=True)
+def _add_bdf1(res, q, vol, vq_n, dt) -> None:
+    """res += (V^{n+1} q - (V q)^n) / dt."""
+    ni, nj, nvar = q.shape
+    c = 1.0 / dt
+    for i in range(ni):
+        for j in range(nj):
+            for k in range(nvar):
+                res[i, j, k] += c * (vol[i, j] * q[i, j, k] - vq_n[i, j, k])
+
+
+def check_time_scheme(scheme: str) -> str:
+    """`scheme` if it is one of TIME_SCHEMES, else a ConfigError naming it."""
+    if scheme not in TIME_SCHEMES:
+        raise ConfigError(
+            f"time_scheme={scheme!r} is not known: choose one of {', '.join(TIME_SCHEMES)}"
+        )
+    return scheme
+
+
 @dataclass(frozen=True)
 class StepInfo:
     """Sub-iterations of one physical step and the density-residual drop they reached."""
@@ -788,18 +813,22 @@ class StepInfo:
     drop_orders: float
 
 
-class DualTimeBdf2:
-    """BDF2 dual time stepping (module docstring) with a static past at construction.
+class DualTime:
+    """BDF2 (or BDF1) dual time stepping (module docstring) with a static past at construction.
 
     Parameters
     ----------
     q, vol : the state and cell volumes at the start (t^n = t^{n-1}).
     settings : sub-iteration stop and pseudo-time CFL (`cfl_unsteady`).
+    scheme : "bdf2" or "bdf1" (`TIME_SCHEMES`).
     """
 
     def __init__(
-        self, q: np.ndarray, vol: np.ndarray, settings: PseudoTimeSettings, *, parallel: bool
-    ) -> None:
+        self, q: np.ndarray, vol: np.ndarray, settings: PseudoTimeSettings, *, parallel: bool,
+        scheme: str = "bdf2",
+    ) -> None:  # fmt: skip
+        self.scheme = check_time_scheme(scheme)
+        self.lead = 1.5 if scheme == "bdf2" else 1.0  # b: d(V q)^{n+1} coefficient times dt
         self.settings = settings
         self.vq_n = vol[..., None] * q
         self.vq_nm1 = self.vq_n.copy()
@@ -831,7 +860,10 @@ class DualTimeBdf2:
             if before_subiteration is not None:
                 before_subiteration(k)
             op(q, geo, self.res)
-            _add_bdf2(self.res, q, geo.vol, self.vq_n, self.vq_nm1, dt)
+            if self.scheme == "bdf2":
+                _add_bdf2(self.res, q, geo.vol, self.vq_n, self.vq_nm1, dt)
+            else:
+                _add_bdf1(self.res, q, geo.vol, self.vq_n, dt)
             norm = density_rms(self.res, geo.vol)
             if not math.isfinite(norm):
                 raise DivergenceError(f"the flow diverged in sub-iteration {k}: residual NaN")
@@ -839,7 +871,7 @@ class DualTimeBdf2:
                 norm0 = norm
             if k == s.subiter_max or norm <= norm0 * 10.0 ** (-s.subiter_drop) or norm == 0.0:
                 break
-            self.vol_dt[...] = 1.5 * geo.vol / dt
+            self.vol_dt[...] = self.lead * geo.vol / dt
             self.lusgs.update(
                 q, self.res, op.w, geo, s.cfl_unsteady * cfl_scale, self.vol_dt,
                 op.implicit_terms, robust=True,

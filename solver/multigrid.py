@@ -115,7 +115,7 @@ from solver.boundary import FarField, far_field_points
 from solver.errors import ConfigError, DivergenceError
 from solver.fvgeometry import CUT, WALL, FvGeometry
 from solver.integrators import (
-    DualTimeBdf2,
+    DualTime,
     LuSgs,
     PseudoTimeSettings,
     SteadyResult,
@@ -641,8 +641,8 @@ def solve_steady_multigrid(
     )  # fmt: skip
 
 
-class MultigridDualTime(DualTimeBdf2):
-    """BDF2 dual time stepping (`solver.integrators.DualTimeBdf2`) whose pseudo-time
+class MultigridDualTime(DualTime):
+    """BDF2 dual time stepping (`solver.integrators.DualTime`) whose pseudo-time
     sub-iterations are FAS cycles (Jameson 1991, AIAA 91-1596: multigrid in pseudo time): the
     fine problem R(q) + 3 V q / (2 dt) + P_0 = 0 with the BDF2 history P_0 =
     (-4 (V q)^n + (V q)^{n-1}) / (2 dt), the time term on every level (module docstring),
@@ -667,7 +667,7 @@ class MultigridDualTime(DualTimeBdf2):
         cfl_scale: float = 1.0,
     ) -> StepInfo:
         """Sub-iterate q (in place) to t^{n+1} by FAS cycles; same stop and return as
-        `DualTimeBdf2.step` (a cycle counts as one sub-iteration)."""
+        `DualTime.step` (a cycle counts as one sub-iteration)."""
         s = self.settings
         mg = self.mgrid
         forcing = mg.fine.forcing

@@ -431,7 +431,7 @@ def run_free(
         st, history, extra = _start(config, resume, progress)
         aileron = FreeAileron(
             inertia=inertia, stiffness=stiffness, delta_start=st.config.delta_start,
-            q_inf=st.fs.q_inf, c_ref=st.fs.c_ref,
+            q_inf=st.fs.q_inf, c_ref=st.fs.c_ref, scheme=st.config.time_scheme,
         )  # fmt: skip
         if resume is not None:
             aileron.set_state({k[8:]: extra[k] for k in extra if k.startswith("aileron_")})

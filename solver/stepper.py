@@ -35,11 +35,12 @@ from solver.freestream import FreeStream
 from solver.fvgeometry import FvGeometry
 from solver.grid import GridSpec, StructuredGrid, check_wake_spacing_growth, make_grid
 from solver.integrators import (
-    DualTimeBdf2,
+    DualTime,
     PseudoTimeSettings,
     SteadyResult,
     StepInfo,
     check_state,
+    check_time_scheme,
     solve_steady,
 )
 from solver.loads import Loads, compute_loads, hinge_point
@@ -101,7 +102,9 @@ class CfdConfig:
     step at a given wake station halves from level to level like the wall spacing: the three
     levels stay one refinement family,
     farfield_vortex (point-vortex correction of the far-field state, `solver.boundary.FarField`).
-    Time: dt (s), delta_start (rad, the steady initial deflection).
+    Time: dt (s), delta_start (rad, the steady initial deflection), time_scheme ("bdf2", the
+    default, or "bdf1": implicit Euler, the paper's Fluent setting; flow, mesh GCL and hinge
+    equation alike, `solver.integrators`, `solver.ale`, `solver.aeroelastic`).
     Motion: deflection_limit_deg, the largest |delta| a run may reach (default 15 deg, the
     range issue 3 asks the mesh deformation to keep valid; it stays valid to 30 deg).
     Numerics: limiter, entropy_fix, parallel (numba threads), and the pseudo-time settings
@@ -122,6 +125,7 @@ class CfdConfig:
     alpha_deg: float = -1.0
     grid: str = "coarse"
     dt: float = 5e-4
+    time_scheme: str = "bdf2"
     delta_start: float = 0.0
     u_inf: float = 270.0
     reynolds: float = 20.7e6
@@ -182,6 +186,12 @@ class CfdConfig:
             raise ConfigError(
                 f"multigrid_levels={self.multigrid_levels!r} is not allowed: need 0 (single "
                 "grid) or an int >= 2"
+            )
+        check_time_scheme(self.time_scheme)
+        if self.multigrid_levels and self.time_scheme != "bdf2":
+            raise ConfigError(
+                f"time_scheme={self.time_scheme!r} is not available with multigrid "
+                "(multigrid_levels > 0): its coarse levels carry the BDF2 terms only"
             )
         if self.multigrid_levels and self.model != "euler":
             raise ConfigError(
@@ -265,7 +275,7 @@ class CfdStepper:
         self.hinge = hinge_point(config.airfoil)
         x0, y0 = self.deformer.nodes(config.delta_start)
         self.geo = FvGeometry.from_nodes(x0, y0, FvGeometry.from_grid(self.grid).j0_kind)
-        self.mesh = MovingMesh(x0, y0)
+        self.mesh = MovingMesh(x0, y0, config.time_scheme)
         self._x_trial, self._y_trial = x0.copy(), y0.copy()  # nodes the geometry is set to
         w_inf = self.nondim.primitive()
         if config.model == "rans-sa":  # the SA variable nu~ of the free stream
@@ -301,11 +311,15 @@ class CfdStepper:
         if steady:
             self.solve_steady()
 
-    def _dual_time(self) -> DualTimeBdf2:
-        """The BDF2 time levels from the current state: FAS sub-iterations with multigrid."""
+    def _dual_time(self) -> DualTime:
+        """The time levels (BDF2 or BDF1) from the current state: FAS sub-iterations with
+        multigrid (BDF2 only)."""
         cfg = self.config
         if self.mgrid is None:
-            return DualTimeBdf2(self.q, self.geo.vol, cfg.pseudo_time(), parallel=cfg.parallel)
+            return DualTime(
+                self.q, self.geo.vol, cfg.pseudo_time(), parallel=cfg.parallel,
+                scheme=cfg.time_scheme,
+            )  # fmt: skip
         return MultigridDualTime(
             self.q, self.geo.vol, cfg.pseudo_time(), parallel=cfg.parallel, mgrid=self.mgrid,
             nodes=lambda: (self._x_trial, self._y_trial),
@@ -407,7 +421,12 @@ class CfdStepper:
     def advance_free(self, aileron: FreeAileron) -> Loads:
         """One physical step with the free aileron of eq. 4, strongly coupled: before every
         sub-iteration delta^{n+1} is re-solved from the current hinge moment and the grid moved.
-        """
+        The aileron's time scheme must be the flow's (CfdConfig.time_scheme)."""
+        if aileron.scheme != self.config.time_scheme:
+            raise ConfigError(
+                f"the aileron integrates with {aileron.scheme!r}, the flow with "
+                f"{self.config.time_scheme!r}: use one time scheme for both"
+            )
         dt = self.config.dt
         trial = {"delta": aileron.delta_n}
         self.far.update(self.loads.CL)

@@ -73,6 +73,16 @@ def test_free_aileron_moves_with_the_hinge_moment(stepper: CfdStepper) -> None:
     stepper.set_state(s0)
 
 
+def test_free_aileron_needs_the_flows_time_scheme(stepper: CfdStepper) -> None:
+    """A BDF1 hinge equation on a BDF2 flow would be inconsistent in time: refused."""
+    aileron = FreeAileron(
+        inertia=0.554, stiffness=0.0, delta_start=stepper.delta, q_inf=stepper.fs.q_inf,
+        scheme="bdf1",
+    )  # fmt: skip
+    with pytest.raises(ConfigError, match="'bdf1', the flow with 'bdf2'"):
+        stepper.advance_free(aileron)
+
+
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
@@ -85,6 +95,8 @@ def test_free_aileron_moves_with_the_hinge_moment(stepper: CfdStepper) -> None:
         ({"delta_start": 0.5, "deflection_limit_deg": 25.0}, "25 deg"),
         ({"dt": -1.0}, "dt=-1.0"),
         ({"model": "rans-sa", "wake_spacing_growth": 2.0}, "wake_spacing_growth=2.0"),
+        ({"time_scheme": "crank"}, "time_scheme='crank' is not known: choose one of bdf2, bdf1"),
+        ({"time_scheme": "bdf1", "multigrid_levels": 3}, "not available with multigrid"),
     ],
 )
 def test_bad_config_is_named(kwargs: dict, match: str) -> None:

@@ -166,6 +166,7 @@ def free_run(
         delta_start=delta_start,
         q_inf=config.freestream().q_inf,
         c_ref=config.freestream().c_ref,
+        scheme=config.time_scheme,
     )
     start = time.perf_counter()
     st, hist, extra, wall0, steady_wall = _start(Path(checkpoint), config, n_levels)
