@@ -2,9 +2,10 @@
 M 0.80 / 0.82 / 0.83 with delta_start 0 / 4 / 0 deg. Does a limit cycle appear, and at which
 reduced frequency (paper Table 1: 0.67, 0.76, 0.79, URANS-SA)?
 
-    python docs/validation/cfd/free_aileron.py [--grid coarse] [--t-end 0.3]
+    python docs/validation/cfd/free_aileron.py [--grid coarse] [--t-end 0.3] [--time-scheme bdf1]
 
-writes free_M*.h5, free_aileron.png and free_aileron.json.
+writes free_M*.h5, free_aileron.png and free_aileron.json (with --time-scheme bdf1, the paper's
+first-order implicit scheme: the same names with the suffix _bdf1).
 """
 
 from __future__ import annotations
@@ -36,15 +37,19 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--grid", default="coarse")
     parser.add_argument("--t-end", type=float, default=0.3)
+    parser.add_argument("--time-scheme", default="bdf2", help="bdf2 or bdf1 (the paper's)")
     args = parser.parse_args()
-    summary: dict = {"grid": args.grid, "t_end": args.t_end, "cases": {}}
+    suffix = "" if args.time_scheme == "bdf2" else f"_{args.time_scheme}"
+    summary: dict = {
+        "grid": args.grid, "t_end": args.t_end, "time_scheme": args.time_scheme, "cases": {},
+    }  # fmt: skip
     fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
     for ax, (mach, d0, k_paper) in zip(axes, CASES, strict=True):
         cfg = CfdConfig(
             airfoil="naca651213", mach=mach, alpha_deg=-1.0, grid=args.grid,
-            delta_start=math.radians(d0),
+            delta_start=math.radians(d0), time_scheme=args.time_scheme,
         )  # fmt: skip
-        out = HERE / f"free_M{mach:.2f}_{args.grid}.h5"
+        out = HERE / f"free_M{mach:.2f}_{args.grid}{suffix}.h5"
         stopped = ""
         try:
             run_free(
@@ -75,10 +80,12 @@ def main() -> None:
         ax.set_title(f"M {mach:.2f}, delta_start {d0:g} deg", fontsize=9)
         ax.grid(True)
     axes[-1].set_xlabel("t [s]")
-    fig.suptitle(f"Free aileron, Euler, {args.grid} grid, I_H = 0.554, k = 0")
+    fig.suptitle(
+        f"Free aileron, Euler, {args.grid} grid, {args.time_scheme.upper()}, I_H = 0.554, k = 0"
+    )
     fig.tight_layout()
-    fig.savefig(HERE / "free_aileron.png", dpi=120)
-    (HERE / "free_aileron.json").write_text(json.dumps(summary, indent=2))
+    fig.savefig(HERE / f"free_aileron{suffix}.png", dpi=120)
+    (HERE / f"free_aileron{suffix}.json").write_text(json.dumps(summary, indent=2))
 
 
 if __name__ == "__main__":

@@ -155,16 +155,19 @@ def forced_section() -> list[str]:
     return lines
 
 
-def free_section() -> list[str]:
-    data = load("free_aileron.json")
+def free_section(scheme: str = "bdf2") -> list[str]:
+    """The free-aileron table of free_aileron.py's runs with this time scheme."""
+    suffix = "" if scheme == "bdf2" else f"_{scheme}"
+    data = load(f"free_aileron{suffix}.json")
     lines = [
-        "## Free aileron (eq. 4), NACA 65(1)-213, alpha -1, I_H = 0.554 kg m^2/m, k = 0",
+        "## Free aileron (eq. 4), NACA 65(1)-213, alpha -1, I_H = 0.554 kg m^2/m, k = 0"
+        + ("" if scheme == "bdf2" else f", {scheme.upper()} (the paper's time scheme)"),
         "",
     ]
     if data is None:
-        return [*lines, "(not run)", ""]
+        return [] if scheme != "bdf2" else [*lines, "(not run)", ""]
     lines += [
-        f"Grid {data['grid']}, t_end {data['t_end']} s. ![free](free_aileron.png)",
+        f"Grid {data['grid']}, t_end {data['t_end']} s. ![free](free_aileron{suffix}.png)",
         "",
         "| M | delta_start | k (paper, URANS-SA) | k (Euler) | amplitude first quarter (deg) |"
         " amplitude last half (deg) | t reached (s) | stopped |",
@@ -172,7 +175,7 @@ def free_section() -> list[str]:
     ]
     for mach, row in data["cases"].items():
         stop = (row.get("stopped") or "-").replace("|", "")
-        path = HERE / f"free_M{mach}_{data['grid']}.h5"
+        path = HERE / f"free_M{mach}_{data['grid']}{suffix}.h5"
         if path.exists():  # recompute with the current crossing rule of solver.runs
             h = read_history(path)
             row["k_euler"] = dominant_reduced_frequency(h["t"], h["delta"], 270.0)
@@ -182,7 +185,8 @@ def free_section() -> list[str]:
             f"{row['delta_amplitude_deg_last_half']:.2f} | {row.get('t_reached', '-')} | "
             f"{stop[:90]} |"
         )
-    lines += ["", "Command: `python docs/validation/cfd/free_aileron.py --t-end 0.3`.", ""]
+    option = "" if scheme == "bdf2" else f" --time-scheme {scheme}"
+    lines += ["", f"Command: `python docs/validation/cfd/free_aileron.py --t-end 0.3{option}`.", ""]
     return lines
 
 
@@ -226,7 +230,8 @@ def main() -> None:
         "",
     ]
     lines += FINDINGS
-    lines += naca0012_section() + cmh_section() + forced_section() + free_section()
+    lines += naca0012_section() + cmh_section() + forced_section()
+    lines += free_section() + free_section("bdf1")
     (HERE / "README.md").write_text("\n".join(lines) + "\n")
 
 

@@ -10,8 +10,8 @@ same code path, same grids).
     NUMBA_NUM_THREADS=1 python docs/validation/fidelity/buzzsim_runs.py [--cases m082_am1_d+0,...]
         [--level coarse] [--iters 5000] [--piece 250] [--wake-growth 1] [--sa-variant sa-noft2]
 
---sa-variant runs one of the SA variants of `solver.turbulence` (issue 15 item 4); its files
-carry the variant's name.
+--sa-variant runs one of the SA variants of `solver.turbulence` (issue 15 item 4), --limiter
+another MUSCL limiter (`solver.reconstruction`); the files carry their names.
 """
 
 from __future__ import annotations
@@ -31,9 +31,13 @@ from of_case import CASES  # noqa: E402
 from steady_runs import steady_in_pieces  # noqa: E402
 
 
-def output(name: str, level: str, wake_growth: float = 1.0, sa_variant: str = "sa") -> Path:
-    """The run file; an SA variant other than the default is named in it."""
+def output(
+    name: str, level: str, wake_growth: float = 1.0, sa_variant: str = "sa",
+    limiter: str = "van_albada",
+) -> Path:  # fmt: skip
+    """The run file; an SA variant or a limiter other than the defaults is named in it."""
     variant = "" if sa_variant == "sa" else f"_{sa_variant}"
+    variant += "" if limiter == "van_albada" else f"_{limiter}"
     return HERE / f"buzzsim_{name}_{level}_q{wake_growth:g}{variant}.h5"
 
 
@@ -48,14 +52,15 @@ def main() -> None:
     parser.add_argument(
         "--sa-variant", default="sa", help="SA variant (solver.turbulence.SA_VARIANTS)"
     )
+    parser.add_argument("--limiter", default="van_albada", help="MUSCL limiter")
     args = parser.parse_args()
     for name in args.cases.split(","):
         cfg = dataclasses.replace(
             CASES[name].config(args.level, args.wake_growth), implicit="line", cfl_start=1.0,
             cfl_max=20.0, cfl_growth=1.05, steady_max_iter=args.iters, steady_drop=8.0,
-            sa_variant=args.sa_variant,
+            sa_variant=args.sa_variant, limiter=args.limiter,
         )  # fmt: skip
-        out = output(name, args.level, args.wake_growth, args.sa_variant)
+        out = output(name, args.level, args.wake_growth, args.sa_variant, args.limiter)
         pieces_file = out.with_suffix(".pieces.json")
         pieces = json.loads(pieces_file.read_text()) if pieces_file.is_file() else []
 

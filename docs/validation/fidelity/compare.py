@@ -6,6 +6,9 @@ line, `solver.loads`), the shock (steepest Cp rise on each side, x/c), the rever
 (separated) extent on each side (wall faces whose cf has the sign of flow toward the LE), the
 residual drop and iterations, the spread of CL / CMH over the last part of each run (flatness),
 and the hinge-moment spring from the M 0.82 delta sweep (secant and central differences).
+buzzsim's runs of the SA variants (`buzzsim_runs.py --sa-variant`, issue 15 item 4) and of the
+smooth limiter (`--limiter van_albada_smooth`) join the table as codes "buzzsim <variant>" /
+"buzzsim <limiter>" wherever their files exist (`BUZZSIM_RUNS`).
 Writes fidelity_<level>.md, fidelity_<level>.h5 (every surface array and history; provenance),
 cp_cf_<case>_<level>.png, history_<level>.png; each through a temporary file + os.replace.
 
@@ -39,6 +42,7 @@ from of_read import OfCase, latest_time  # noqa: E402
 from solver.files import atomic_path  # noqa: E402
 from solver.loads import compute_loads, hinge_point  # noqa: E402
 from solver.provenance import write_provenance  # noqa: E402
+from solver.turbulence import SA_VARIANTS  # noqa: E402
 
 RANS = HERE.parent / "rans"
 REUSED = {  # buzzsim results of the same case and grid already in docs/validation/rans
@@ -159,9 +163,16 @@ def _buzzsim_wall(name: str, level: str, q: float) -> tuple[np.ndarray, np.ndarr
     return x[wall, 0], y[wall, 0]
 
 
-def buzzsim_record(name: str, level: str, tail: int, q: float) -> dict | None:
-    path = buzzsim_output(name, level, q)
-    if not path.is_file():
+BUZZSIM_RUNS = {  # table code: (SA variant, limiter) of buzzsim_runs.py
+    ("buzzsim" if v == "sa" else f"buzzsim {v}"): (v, "van_albada") for v in SA_VARIANTS
+} | {"buzzsim van_albada_smooth": ("sa", "van_albada_smooth")}
+
+
+def buzzsim_record(
+    name: str, level: str, tail: int, q: float, code: str = "buzzsim"
+) -> dict | None:
+    path = buzzsim_output(name, level, q, *BUZZSIM_RUNS[code])
+    if not path.is_file() and code == "buzzsim":
         path = REUSED.get((name, level, q), path)
     if not path.is_file():
         return None
@@ -228,7 +239,9 @@ def collect_logs(name: str, level: str, q: float) -> None:
 
 def plot_case(name: str, level: str, rec: dict) -> None:
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.5, 8), sharex=True)
-    styles = {"openfoam": ("OpenFOAM v1912 SA", "C0"), "buzzsim": ("buzzsim SA", "C3")}
+    styles = {"openfoam": ("OpenFOAM v1912 SA", "C0")}
+    for k, code in enumerate(BUZZSIM_RUNS):
+        styles[code] = ("buzzsim SA" if code == "buzzsim" else code, f"C{3 + k}")
     for code, (label, color) in styles.items():
         r = rec.get(code)
         if r is None:
@@ -312,9 +325,10 @@ def main() -> None:
         if of is not None:
             rec["openfoam"] = of
             collect_logs(name, args.level, args.wake_growth)
-        bz = buzzsim_record(name, args.level, args.tail, args.wake_growth)
-        if bz is not None:
-            rec["buzzsim"] = bz
+        for code in BUZZSIM_RUNS:
+            bz = buzzsim_record(name, args.level, args.tail, args.wake_growth, code)
+            if bz is not None:
+                rec[code] = bz
         if rec:
             records[name] = rec
             plot_case(name, tag, rec)
@@ -347,8 +361,10 @@ def main() -> None:
                 f"{s['shock_upper']:.3f} / {s['shock_lower']:.3f} | {sep[0]} | {sep[1]} | "
                 f"{s['iterations']} | {drop} | {rng} | {wall} |"
             )
+    codes = ["openfoam", *BUZZSIM_RUNS]
     springs = {f"{code}, {key}": spring(records, code, key)
-               for code in ("openfoam", "buzzsim") for key in ("CMH", "CMH_mean")}  # fmt: skip
+               for code in codes for key in ("CMH", "CMH_mean")}  # fmt: skip
+    springs = {k: v for k, v in springs.items() if v}
     title = f"# OpenFOAM vs buzzsim, {args.level} RANS grid, wake spacing growth q = "
     lines = [f"{title}{args.wake_growth:g}", "", *rows, "",
              "Spring dC_MH/d delta per rad (M 0.82, alpha -1):", "",
@@ -370,13 +386,13 @@ def main() -> None:
         write_provenance(f, settings)
         for name, rec in records.items():
             for code, r in rec.items():
-                g = f.create_group(f"{name}/{code}")
+                g = f.create_group(f"{name}/{code.replace(' ', '_')}")
                 for k, v in r["scalars"].items():
                     g.attrs[k] = v
                 for k, v in r["arrays"].items():
                     g.create_dataset(k, data=np.asarray(v))
         for code, sp in springs.items():
-            g = f.create_group(f"spring/{code.replace(', ', '_')}")
+            g = f.create_group(f"spring/{code.replace(', ', '_').replace(' ', '_')}")
             for k, v in sp.items():
                 g.attrs[k] = v
     print("\n".join(lines))

@@ -7,27 +7,30 @@
 # formulation, second order from the first iteration, started from buzzsim's steady state of
 # the same case and grid (buzzsim_<case>_coarse_q1.checkpoint.h5 of buzzsim_runs.py; waits
 # until that run is complete). "continue:<case>" continues an existing case folder.
+# LEVEL (default coarse): the grid level (buzzsim_runs.py --level of the init state).
 ITERS=${ITERS:-5000}
+LEVEL=${LEVEL:-coarse}
 MODE=${MODE:-free}
 HERE=docs/validation/fidelity
 mkdir -p $HERE/runs $HERE/logs
 for item in "$@"; do
   name=${item#continue:}
-  mkdir "$HERE/runs/.claim_${name}" 2>/dev/null || continue
+  tag=${name}_${LEVEL}_q1
+  mkdir "$HERE/runs/.claim_${tag}" 2>/dev/null || continue
   {
     echo "start $(date -u +%FT%TZ) load $(cut -d' ' -f1-3 /proc/loadavg)"
     if [ "$item" != "$name" ]; then
-      python $HERE/of_case.py "$name" --iters "$ITERS" --write-every 250 --continue
+      python $HERE/of_case.py "$name" --level "$LEVEL" --iters "$ITERS" --write-every 250 --continue
     elif [ "$MODE" = init ]; then
-      res=$HERE/buzzsim_${name}_coarse_q1.h5
+      res=$HERE/buzzsim_${tag}.h5
       until python -c "import h5py,sys; sys.exit(0 if h5py.File('$res','r').attrs.get('complete') else 1)" 2>/dev/null; do
         sleep 20
       done
-      python $HERE/of_case.py "$name" --iters "$ITERS" --write-every 250 --start 0 --transonic \
-        --init-from "$HERE/buzzsim_${name}_coarse_q1.checkpoint.h5"
+      python $HERE/of_case.py "$name" --level "$LEVEL" --iters "$ITERS" --write-every 250 \
+        --start 0 --transonic --init-from "$HERE/buzzsim_${tag}.checkpoint.h5"
     else
-      python $HERE/of_case.py "$name" --iters "$ITERS" --write-every 250 --start 1500
+      python $HERE/of_case.py "$name" --level "$LEVEL" --iters "$ITERS" --write-every 250 --start 1500
     fi
     echo "end $(date -u +%FT%TZ) load $(cut -d' ' -f1-3 /proc/loadavg)"
-  } >> "$HERE/logs/${name}_coarse_q1.out" 2>&1
+  } >> "$HERE/logs/${tag}.out" 2>&1
 done

@@ -15,7 +15,7 @@ k_qs = sqrt(-q c^2 dC_MH/d delta / I_H) c / U_inf; and the slope the paper's k i
 dC_MH/d delta = -(k U / c)^2 I_H / (q c^2).
 
     python docs/validation/rans/rans_buzz.py [--grid coarse] [--t-end 0.3] [--subiter 20]
-        [--mach 0.80,0.82,0.83] [--wake-growth 1.0]
+        [--mach 0.80,0.82,0.83] [--wake-growth 1.0] [--time-scheme bdf1]
 
 writes rans_buzz_M*_<grid>.h5, rans_buzz_<grid>.png and rans_buzz_<grid>.md next to this file.
 """
@@ -63,9 +63,11 @@ def euler_case(mach: float, grid: str) -> dict[str, float]:
 
 
 def tag(args: argparse.Namespace) -> str:
-    """File-name suffix of a non-default wake spacing growth and sub-iteration count."""
+    """File-name suffix of a non-default wake spacing growth, sub-iteration count and time
+    scheme."""
     q = "" if args.wake_growth == 1.0 else f"_q{args.wake_growth:g}"
-    return q + ("" if args.subiter == 20 else f"_sub{args.subiter}")
+    q += "" if args.subiter == 20 else f"_sub{args.subiter}"
+    return q + ("" if args.time_scheme == "bdf2" else f"_{args.time_scheme}")
 
 
 def run_case(mach: float, d0: float, args: argparse.Namespace) -> tuple[Path, str, float]:
@@ -74,6 +76,7 @@ def run_case(mach: float, d0: float, args: argparse.Namespace) -> tuple[Path, st
         airfoil="naca651213", mach=mach, alpha_deg=-1.0, grid=args.grid, model="rans-sa",
         delta_start=math.radians(d0), deflection_limit_deg=30.0, subiter_max=args.subiter,
         steady_max_iter=args.steady_iter, wake_spacing_growth=args.wake_growth,
+        time_scheme=args.time_scheme,
     )  # fmt: skip
     out = HERE / f"rans_buzz_M{mach:.2f}_{args.grid}{tag(args)}.h5"
     ckpt = out.with_suffix(".checkpoint.h5")
@@ -98,6 +101,7 @@ def main() -> None:
     parser.add_argument("--steady-iter", type=int, default=1500)
     parser.add_argument("--mach", default="0.80,0.82,0.83", help="cases to run, comma list")
     parser.add_argument("--wake-growth", type=float, default=1.0, help="wake_spacing_growth")
+    parser.add_argument("--time-scheme", default="bdf2", help="bdf2 or bdf1 (the paper's)")
     args = parser.parse_args()
     wanted = {round(float(m), 2) for m in args.mach.split(",")}
     cases = [c for c in CASES if round(c[0], 2) in wanted]
