@@ -4,8 +4,9 @@ through fmpy, all within 1e-12 (relative to the output scale) of `rom.simulate`.
 
     python3 benchmarks/bench_native_rom.py [--before REV] [--synthetic] [--repeats 5]
 
-The measured case is the default ROM shipped in rom/data (10 members, m = n = 15, trained on
-chirps), driven by a chirp of --steps samples about its equilibrium (1.18 deg, 0.5-6 deg: its
+The measured case is the default ROM shipped in rom/data (10 members with 4-17 local models, 92
+in all, m = n = 15, a premise of u(k) and y(k-1), MLP (5, 2) on d = 2; trained on chirps and
+holds), driven by a chirp of --steps samples about its equilibrium (1.18 deg, 0.5-6 deg: its
 training range); the C host's own input is a staircase of 0.05 rad steps (tests/c_host).
 --synthetic adds the synthetic ROMs of `rom_cases` ("small": m = n = 3, 3 members;
 "ensemble": m = n = 30, 10 members) on an APRBS.
@@ -63,13 +64,43 @@ BEFORE_MEASURED = {
 }
 
 #: where the time went before (perf record of the C host, 1e6 steps of the shipped ROM; py-spy
-#: of the pythonfmu FMU through fmpy), and the instruction counts per step (valgrind callgrind)
+#: of the pythonfmu FMU through fmpy), the instruction counts per step (valgrind callgrind:
+#: the C host's whole step, set + doStep + 2 get, the difference of 40,000 and 20,000 steps)
+#: and, for the code of 6e00446 and after, the share of the CPU time per step of each part
+#: (the C host with that part left out of the step, best of 5 alternating runs)
 PROFILE = """\
 - native FMU, code of 0c7f708 (38,100 instructions per step): libm tanh 34 % (expm1 23 %, 70
   tanh per step), libm exp 19 % (94 per step, 4-5 % of it in the underflow path), the
   local-model dot products 17 %, the rest of the step 24 %, formatting the step's time into a
   message that is only used on an error 3 %;
-- native FMU, this code: 8,100 instructions per step (AVX2 build), no libm call, no text;
+- native FMU, code of 6e00446 (7,690 instructions per step, AVX2 build, no libm call, no text;
+  1.6 us of CPU per step): not bound by the number of instructions (about 1.5 per cycle) but
+  by chains of dependent operations: each block of four local models summed its 31 regressors
+  into one accumulator (a chain of 31 additions, blocks one after the other), each exp
+  evaluated its degree-13 polynomial by Horner's rule (12 dependent multiply-adds; 25 vector
+  exp for the validity functions, 21 vector tanh in the MLP, whose layers wait on each other),
+  and each member's validity functions waited on its largest exponent before their exp;
+- native FMU, this code (8,170 instructions per step, 0.92-0.98 us of CPU per step, about 2.8
+  instructions per cycle at the about 3 GHz this machine runs): four blocks of local models run
+  side by side (one load of each u_{k-l} for all four, four independent chains; the sums
+  unchanged, bit for bit), the validity functions of all members in one pass before the local
+  models, exp's polynomial by Estrin's scheme (4 dependent multiply-adds instead of 12, the
+  same Taylor coefficients; 1-2 ulp, as before), and the validity functions normalised without
+  subtracting the member's largest exponent unless the sum of mu is below 2^-200 (a proven
+  round-off-level difference; tests/test_native_rom_speed.py covers the shifted path). Time
+  per step now: local models 0.30 us, validity functions 0.21 us (their exp about 0.1), MLP
+  0.27 us (its 21 vector tanh 0.22), the rest (delay lines, ensemble mean and std, the FMI
+  calls) about 0.1 us. Tried and dropped (no gain): 2, 3, 5, 6 or 8 blocks side by side,
+  unrolled regressor loops, the validity passes as one loop over blocks, the members' NFM and
+  MLP four members at a time, the local models traversed forwards and backwards on alternate
+  steps (the weights, 25.6 kB, and the rest do not fit the 32 kB L1 cache together: 40 % fewer
+  simulated L1 misses, the same time). Fused multiply-add would give about 14 % more (a test
+  build with -ffp-contract=fast and an x86-64-v3 clone) but is not used: with
+  -ffp-contract=off every CPU computes the same numbers, and the baseline build (CPUs without
+  AVX2) equals the AVX2 one bit for bit. The C host is at the edge of the goal on this loaded
+  machine: two runs of this command two minutes apart (load 4.4-5.0) gave 9.83e5 and 1.06e6
+  steps/s (1.02e6 and 1.08e6 per CPU second; the code of 6e00446 6.01e5 and 6.14e5), the table
+  is the second;
 - pythonfmu FMU through fmpy: the numba step about 40 % of the wall time, the rest is
   pythonfmu's call path (fmi2SetReal, fmi2DoStep, 2 fmi2GetReal into Python) and fmpy's
   ctypes calls (the floors above: FMUs whose step is empty).

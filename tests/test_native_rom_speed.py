@@ -1,7 +1,8 @@
 """The fast ROM FMUs give the ROM's numbers: the shipped default ROM through the native (C) and
 the pythonfmu FMU against `rom.NfmMlpRom.simulate` on a chirp of 20,000 samples about its
-equilibrium (<= 1e-12 of the output scale), the native FMU's own exp and tanh against the C
-library's, and its AVX2 and baseline builds bit for bit."""
+equilibrium (<= 1e-12 of the output scale), the native FMU far from every validity-function
+centre (where it subtracts the largest exponent), the native FMU's own exp and tanh against
+the C library's, and its AVX2 and baseline builds bit for bit."""
 
 import ctypes
 import math
@@ -79,6 +80,31 @@ def test_the_shipped_rom_pythonfmu_fmu_is_rom_simulate_on_a_chirp(shipped) -> No
     out = run_fmu(fmu, u)
     np.testing.assert_array_equal(out[:, 0], mean)
     np.testing.assert_array_equal(out[:, 1], std)
+
+
+def test_far_from_every_centre_the_native_fmu_still_equals_rom_simulate(tmp_path) -> None:
+    """Inside the training range the native FMU normalises mu_i = exp(e_i) without subtracting
+    the largest exponent (rom_model.c, validity); where a member's sum of mu is below 2^-200 it
+    subtracts it, as rom/kernels.py always does. Here the input is so far outside that every
+    e_i of every member is below ln(2^-200) (-1 rad) or below -745, where every exp(e_i) is 0
+    without the shift (2 rad), also at the start (the steady delay lines)."""
+    model = train_tiny_rom(tmp_path / "rom.h5")
+    fmu = build_native_rom_fmu(tmp_path / "rom.h5", tmp_path / "rom_native.fmu")
+    a = read_rom_arrays(tmp_path / "rom.h5")
+    assert a["premise_signal"][0] == 0 and a["premise_delay"][0] == 0  # entry 0 is u_k
+    norm, n_lm = a["normalization"], a["n_local_models"]
+    for delta, below in ((2.0, -745.0), (-1.0, math.log(2.0**-200))):
+        un = (delta - norm[0]) / norm[1]
+        for j, count in enumerate(n_lm):  # e_i <= -1/2 ((u_n - c_i0) / sigma_i0)^2
+            r = (un - a["centers"][j, :count, 0]) / a["sigmas"][j, :count, 0]
+            assert np.max(-0.5 * r**2) < below
+    u = np.concatenate([np.full(60, 2.0), np.full(100, -1.0), np.full(100, 0.1), np.full(100, 2.0)])
+    mean, std = model.simulate(u, return_std=True)
+    out = run_fmu(fmu, u)
+    scale = np.max(np.abs(mean))
+    assert np.all(np.isfinite(out))
+    assert np.max(np.abs(out[:, 0] - mean)) <= 1e-12 * scale
+    assert np.max(np.abs(out[:, 1] - std)) <= 1e-12 * scale
 
 
 HARNESS = """
