@@ -74,7 +74,7 @@ def main() -> None:
     ]
     for quantity in ("CL", "CMH"):
         y = h[quantity]
-        k = dominant_reduced_frequency(h["t"][late], y[late], cfg.u_inf)
+        k = dominant_reduced_frequency(h["t"], y, cfg.u_inf)  # the last half, if 2 crossings
         rows.append(
             f"| {quantity} | {y[1]:.5f} | {y[late].mean():.5f} | {np.ptp(y[late]):.5f} | {k:.3f} |"
         )

@@ -1,0 +1,140 @@
+"""The hinge-moment spring from time-accurate locked-aileron URANS-SA runs (issue 15 item 2).
+
+The steady pseudo-time iteration at M 0.82, alpha -1 does not settle near the aileron's
+equilibrium (README section 5: C_MH wanders by 0.01 - 0.02 at delta 0 and +2 in buzzsim and in
+OpenFOAM). In physical time the question has an answer: hold the aileron at delta (BDF2,
+dt 5e-4 s, up to 80 sub-iterations per step, coarse RANS grid, the rans-sa default wake spacing)
+and either the flow settles (steady), or it buffets about a mean. This script reads the
+locked-aileron runs of `docs/validation/rans/locked_aileron_urans.py` at delta -2 / 0 / +2 / +4
+deg and tabulates per delta: the mean and peak-to-peak of CL and C_MH over the last half of the
+record, the dominant reduced frequency (k = omega c / U_inf, full chord), the sub-iteration
+drops, and the spring dC_MH/d delta per rad from the time means (secants), beside the steady
+iteration's values of the same grid (docs/validation/fidelity/fidelity_coarse_q1.3.md).
+
+    python docs/validation/fidelity/urans_spring.py
+
+Runs (one core each, from the repository root):
+
+    python docs/validation/rans/locked_aileron_urans.py --grid coarse --mach 0.82 --alpha -1 \
+        --delta D --subiter 80 --t-end 0.15 --steady-iter 3000      (D = -2, 0, 2, 4)
+
+Writes urans_spring.md, urans_spring.h5 (histories, table, provenance), urans_spring.png.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import h5py
+import matplotlib
+import numpy as np
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+from solver.files import atomic_path
+from solver.provenance import write_provenance
+from solver.runs import dominant_reduced_frequency, read_history
+
+HERE = Path(__file__).resolve().parent
+RANS = HERE.parent / "rans"
+DELTAS = (-2, 0, 2, 4)
+U_INF = 270.0
+STEADY_PTP = 1e-4  # C_MH peak-to-peak below which a run counts as steady (no k is given)
+
+
+def run_file(delta: int) -> Path:
+    """The locked-aileron result of `locked_aileron_urans.py` at this delta (deg)."""
+    return RANS / f"locked_aileron_urans_coarse_m0.82_am1_d{delta:+g}_sub80.h5"
+
+
+def summary(h: dict[str, np.ndarray]) -> dict[str, float]:
+    """Means, peak-to-peaks (last half of the record), k (zero crossings of the last half, or
+    of the whole record where the last half holds fewer than two) and sub-iteration drops."""
+    late = h["t"] >= 0.5 * h["t"][-1]
+    out = {"t_end": float(h["t"][-1]), "steps": int(h["t"].size - 1)}
+    for q in ("CL", "CMH"):
+        y = h[q][late]
+        out[f"{q}_mean"] = float(np.mean(y))
+        out[f"{q}_ptp"] = float(np.ptp(y))
+        out[f"{q}_k"] = dominant_reduced_frequency(h["t"], h[q], U_INF)  # its own window
+    drops = h["residual_drop"][1:]
+    out["drop_mean"] = float(np.mean(drops))
+    out["drop_min"] = float(np.min(drops))
+    out["subiter_mean"] = float(np.mean(h["subiterations"][1:]))
+    return out
+
+
+def springs(means: dict[int, float]) -> dict[str, float]:
+    """dC_MH/d delta per rad between pairs of held deflections."""
+    pairs = {"-2..+4": (-2, 4), "-2..+2": (-2, 2), "0..+2": (0, 2), "-2..0": (-2, 0)}
+    return {
+        name: (means[b] - means[a]) / math.radians(b - a)
+        for name, (a, b) in pairs.items()
+        if a in means and b in means
+    }
+
+
+def main() -> None:
+    histories = {d: read_history(run_file(d)) for d in DELTAS if run_file(d).is_file()}
+    if not histories:
+        sys.exit(f"no locked-aileron runs found ({run_file(DELTAS[0]).name}, ...)")
+    rows = {d: summary(h) for d, h in histories.items()}
+    lines = [
+        "# Locked aileron, URANS-SA, NACA 65(1)-213, M 0.82, alpha -1, coarse grid (q = 1.3)",
+        "",
+        "BDF2, dt 5e-4 s, at most 80 sub-iterations (3 orders) per step, from the steady "
+        "iterate (3000 iterations); means and peak-to-peak over the last half of the record.",
+        "",
+        "| delta deg | t_end s | CL mean | CL peak-to-peak | C_MH mean | C_MH peak-to-peak | "
+        "k (C_MH) | sub-iteration drop mean / least | sub-iterations mean |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for d, r in rows.items():
+        lines.append(
+            f"| {d:+d} | {r['t_end']:.3f} | {r['CL_mean']:.4f} | {r['CL_ptp']:.4f} | "
+            f"{r['CMH_mean']:.5f} | {r['CMH_ptp']:.5f} | "
+            f"{'steady' if r['CMH_ptp'] < STEADY_PTP else format(r['CMH_k'], '.3f')} | "
+            f"{r['drop_mean']:.2f} / {r['drop_min']:.2f} | {r['subiter_mean']:.0f} |"
+        )
+    sp = springs({d: r["CMH_mean"] for d, r in rows.items()})
+    lines += ["", "Spring of the time means, dC_MH/d delta per rad:", "",
+              "| " + " | ".join(sp) + " |", "|" + "---|" * len(sp),
+              "| " + " | ".join(f"{v:.4f}" for v in sp.values()) + " |", "",
+              "Command: `python docs/validation/fidelity/urans_spring.py` (runs: module "
+              "docstring)"]  # fmt: skip
+    with atomic_path(HERE / "urans_spring.md") as tmp:
+        tmp.write_text("\n".join(lines) + "\n")
+    with atomic_path(HERE / "urans_spring.h5") as tmp, h5py.File(tmp, "w") as f:
+        write_provenance(f, {"runs": {str(d): str(run_file(d).name) for d in histories}})
+        for d, h in histories.items():
+            g = f.create_group(f"delta_{d:+d}")
+            for k, v in h.items():
+                g.create_dataset(k, data=v)
+            for k, v in rows[d].items():
+                g.attrs[k] = v
+        for k, v in sp.items():
+            f.attrs[f"spring_{k}"] = v
+    fig, axes = plt.subplots(2, 1, figsize=(7.5, 5.5), sharex=True)
+    for d, h in histories.items():
+        axes[0].plot(h["t"], h["CL"], lw=0.9, label=f"delta {d:+d} deg")
+        axes[1].plot(h["t"], h["CMH"], lw=0.9)
+    axes[0].set_ylabel("CL")
+    axes[1].set_ylabel("C_MH")
+    axes[1].set_xlabel("t [s]")
+    axes[0].legend(fontsize=7, ncol=4)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.suptitle("Locked aileron, URANS-SA, M 0.82, alpha -1, coarse (q 1.3), 80 sub-it.",
+                 fontsize=9)  # fmt: skip
+    fig.tight_layout()
+    with atomic_path(HERE / "urans_spring.png") as tmp:
+        fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
