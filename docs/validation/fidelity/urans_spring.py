@@ -11,18 +11,22 @@ record, the dominant reduced frequency (k = omega c / U_inf, full chord), the su
 drops, and the spring dC_MH/d delta per rad from the time means (secants), beside the steady
 iteration's values of the same grid (docs/validation/fidelity/fidelity_coarse_q1.3.md).
 
-    python docs/validation/fidelity/urans_spring.py
+    python docs/validation/fidelity/urans_spring.py [--grid medium --subiter 40]
 
 Runs (one core each, from the repository root):
 
     python docs/validation/rans/locked_aileron_urans.py --grid coarse --mach 0.82 --alpha -1 \
         --delta D --subiter 80 --t-end 0.15 --steady-iter 3000      (D = -2, 0, 2, 4)
+    python docs/validation/rans/locked_aileron_urans.py --grid medium --mach 0.82 --alpha -1 \
+        --delta D --subiter 40 --t-end 0.15 --steady-iter 4000      (D = -2, 0, 4)
 
-Writes urans_spring.md, urans_spring.h5 (histories, table, provenance), urans_spring.png.
+Writes urans_spring.md, urans_spring.h5 (histories, table, provenance), urans_spring.png for the
+coarse grid; urans_spring_<grid>.* for another.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 from pathlib import Path
@@ -45,9 +49,9 @@ U_INF = 270.0
 STEADY_PTP = 1e-4  # C_MH peak-to-peak below which a run counts as steady (no k is given)
 
 
-def run_file(delta: int) -> Path:
+def run_file(delta: int, grid: str = "coarse", subiter: int = 80) -> Path:
     """The locked-aileron result of `locked_aileron_urans.py` at this delta (deg)."""
-    return RANS / f"locked_aileron_urans_coarse_m0.82_am1_d{delta:+g}_sub80.h5"
+    return RANS / f"locked_aileron_urans_{grid}_m0.82_am1_d{delta:+g}_sub{subiter}.h5"
 
 
 def summary(h: dict[str, np.ndarray]) -> dict[str, float]:
@@ -69,7 +73,8 @@ def summary(h: dict[str, np.ndarray]) -> dict[str, float]:
 
 def springs(means: dict[int, float]) -> dict[str, float]:
     """dC_MH/d delta per rad between pairs of held deflections."""
-    pairs = {"-2..+4": (-2, 4), "-2..+2": (-2, 2), "0..+2": (0, 2), "-2..0": (-2, 0)}
+    pairs = {"-2..+4": (-2, 4), "-2..+2": (-2, 2), "-2..0": (-2, 0), "0..+2": (0, 2),
+             "0..+4": (0, 4), "+2..+4": (2, 4)}  # fmt: skip
     return {
         name: (means[b] - means[a]) / math.radians(b - a)
         for name, (a, b) in pairs.items()
@@ -78,15 +83,22 @@ def springs(means: dict[int, float]) -> dict[str, float]:
 
 
 def main() -> None:
-    histories = {d: read_history(run_file(d)) for d in DELTAS if run_file(d).is_file()}
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grid", default="coarse")
+    parser.add_argument("--subiter", type=int, default=80)
+    args = parser.parse_args()
+    files = {d: run_file(d, args.grid, args.subiter) for d in DELTAS}
+    histories = {d: read_history(f) for d, f in files.items() if f.is_file()}
     if not histories:
-        sys.exit(f"no locked-aileron runs found ({run_file(DELTAS[0]).name}, ...)")
+        sys.exit(f"no locked-aileron runs found ({files[DELTAS[0]].name}, ...)")
+    name = "urans_spring" + ("" if args.grid == "coarse" else f"_{args.grid}")
     rows = {d: summary(h) for d, h in histories.items()}
     lines = [
-        "# Locked aileron, URANS-SA, NACA 65(1)-213, M 0.82, alpha -1, coarse grid (q = 1.3)",
+        "# Locked aileron, URANS-SA, NACA 65(1)-213, M 0.82, alpha -1, "
+        f"{args.grid} grid (q = 1.3)",
         "",
-        "BDF2, dt 5e-4 s, at most 80 sub-iterations (3 orders) per step, from the steady "
-        "iterate (3000 iterations); means and peak-to-peak over the last half of the record.",
+        f"BDF2, dt 5e-4 s, at most {args.subiter} sub-iterations (3 orders) per step, from the "
+        "steady iterate; means and peak-to-peak over the last half of the record.",
         "",
         "| delta deg | t_end s | CL mean | CL peak-to-peak | C_MH mean | C_MH peak-to-peak | "
         "k (C_MH) | sub-iteration drop mean / least | sub-iterations mean |",
@@ -103,12 +115,12 @@ def main() -> None:
     lines += ["", "Spring of the time means, dC_MH/d delta per rad:", "",
               "| " + " | ".join(sp) + " |", "|" + "---|" * len(sp),
               "| " + " | ".join(f"{v:.4f}" for v in sp.values()) + " |", "",
-              "Command: `python docs/validation/fidelity/urans_spring.py` (runs: module "
-              "docstring)"]  # fmt: skip
-    with atomic_path(HERE / "urans_spring.md") as tmp:
+              f"Command: `python docs/validation/fidelity/urans_spring.py --grid {args.grid} "
+              f"--subiter {args.subiter}` (runs: module docstring)"]  # fmt: skip
+    with atomic_path(HERE / f"{name}.md") as tmp:
         tmp.write_text("\n".join(lines) + "\n")
-    with atomic_path(HERE / "urans_spring.h5") as tmp, h5py.File(tmp, "w") as f:
-        write_provenance(f, {"runs": {str(d): str(run_file(d).name) for d in histories}})
+    with atomic_path(HERE / f"{name}.h5") as tmp, h5py.File(tmp, "w") as f:
+        write_provenance(f, {"runs": {str(d): files[d].name for d in histories}})
         for d, h in histories.items():
             g = f.create_group(f"delta_{d:+d}")
             for k, v in h.items():
@@ -127,10 +139,10 @@ def main() -> None:
     axes[0].legend(fontsize=7, ncol=4)
     for ax in axes:
         ax.grid(alpha=0.3)
-    fig.suptitle("Locked aileron, URANS-SA, M 0.82, alpha -1, coarse (q 1.3), 80 sub-it.",
-                 fontsize=9)  # fmt: skip
+    fig.suptitle(f"Locked aileron, URANS-SA, M 0.82, alpha -1, {args.grid} (q 1.3), "
+                 f"{args.subiter} sub-it.", fontsize=9)  # fmt: skip
     fig.tight_layout()
-    with atomic_path(HERE / "urans_spring.png") as tmp:
+    with atomic_path(HERE / f"{name}.png") as tmp:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)
     print("\n".join(lines))
