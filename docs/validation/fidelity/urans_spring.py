@@ -18,7 +18,9 @@ Runs (one core each, from the repository root):
     python docs/validation/rans/locked_aileron_urans.py --grid coarse --mach 0.82 --alpha -1 \
         --delta D --subiter 80 --t-end 0.15 --steady-iter 3000      (D = -2, 0, 2, 4)
     python docs/validation/rans/locked_aileron_urans.py --grid medium --mach 0.82 --alpha -1 \
-        --delta D --subiter 40 --t-end 0.15 --steady-iter 4000      (D = -2, 0, 4)
+        --delta D --subiter 40 --t-end 0.15 --steady-iter 4000      (D = -2, 0, 2, 4)
+    python docs/validation/rans/locked_aileron_urans.py --grid fine --mach 0.82 --alpha -1 \
+        --delta D --subiter 20 --t-end 0.06 --steady-iter 3000      (D = -2, 4)
 
 Writes urans_spring.md, urans_spring.h5 (histories, table, provenance), urans_spring.png for the
 coarse grid; urans_spring_<grid>.* for another.
@@ -50,8 +52,10 @@ STEADY_PTP = 1e-4  # C_MH peak-to-peak below which a run counts as steady (no k 
 
 
 def run_file(delta: int, grid: str = "coarse", subiter: int = 80) -> Path:
-    """The locked-aileron result of `locked_aileron_urans.py` at this delta (deg)."""
-    return RANS / f"locked_aileron_urans_{grid}_m0.82_am1_d{delta:+g}_sub{subiter}.h5"
+    """The locked-aileron result of `locked_aileron_urans.py` at this delta (deg) (its name
+    carries the sub-iterations unless they are its default 20)."""
+    sub = "" if subiter == 20 else f"_sub{subiter}"
+    return RANS / f"locked_aileron_urans_{grid}_m0.82_am1_d{delta:+g}{sub}.h5"
 
 
 def summary(h: dict[str, np.ndarray]) -> dict[str, float]:
