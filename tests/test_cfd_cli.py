@@ -74,6 +74,9 @@ def test_free_run_prints_the_buzz_analysis_and_plots(tmp_path) -> None:
         (["forced", "--delta-max", "20", "--periods", "1"], "allows |delta| <= 15 deg"),
         (["free", "--delta-start", "20"], "15 deg"),
         (["forced", "--t-end", "1", "--resume", "nope.h5"], "does not exist"),
+        (["steady", "--model", "rans-sa", "--sa-variant", "sa-x"], "'sa-x' is not known"),
+        (["steady", "--sa-variant", "sa-noft2"], "needs model 'rans-sa'"),
+        (["free", "--time-scheme", "bdf3"], "'bdf3' is not known: choose one of bdf2, bdf1"),
     ],
 )
 def test_bad_input_is_one_clear_error(args: list[str], match: str, tmp_path) -> None:
@@ -141,6 +144,16 @@ def test_limiter_and_sub_iteration_drop_reach_the_run(tmp_path) -> None:
     assert settings["cfd"]["limiter"] == "van_albada_smooth"
     assert settings["cfd"]["subiter_drop"] == 2.5
     assert "van_albada_smooth lets them converge" not in res.output  # the hint is for van_albada
+
+
+def test_time_scheme_reaches_the_run(tmp_path) -> None:
+    """--time-scheme bdf1 is the run's setting (stored in its provenance)."""
+    out = tmp_path / "free.h5"
+    res = runner.invoke(app, ["free", "--t-end", "0.001", "-o", str(out), *FAST,
+                              "--time-scheme", "bdf1"])  # fmt: skip
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as f:
+        assert json.loads(f.attrs["settings"])["cfd"]["time_scheme"] == "bdf1"
 
 
 def test_unknown_limiter_is_named_with_the_known_ones(tmp_path) -> None:
