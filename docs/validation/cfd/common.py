@@ -18,6 +18,16 @@ LEVELS = ("coarse", "medium", "fine")
 MAX_ITER = {"coarse": 6000, "medium": 3000, "fine": 2000}  # grid sequencing from level to level
 
 
+def scheme_suffix(scheme: str) -> str:
+    """The file-name suffix of free_aileron.py's outputs for a time scheme: '' for bdf2."""
+    return "" if scheme == "bdf2" else f"_{scheme}"
+
+
+def free_run_file(mach: float, grid: str, scheme: str = "bdf2") -> Path:
+    """free_aileron.py's result file of one Mach number."""
+    return HERE / f"free_M{mach:.2f}_{grid}{scheme_suffix(scheme)}.h5"
+
+
 def sequenced_steady(
     airfoil: str, mach: float, alpha_deg: float, levels: Iterable[str],
     output: Callable[[str], Path],

@@ -24,7 +24,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
-from common import HERE
+from common import HERE, free_run_file, scheme_suffix
 
 from solver.errors import DivergenceError
 from solver.runs import dominant_reduced_frequency, read_history, run_free
@@ -39,7 +39,7 @@ def main() -> None:
     parser.add_argument("--t-end", type=float, default=0.3)
     parser.add_argument("--time-scheme", default="bdf2", help="bdf2 or bdf1 (the paper's)")
     args = parser.parse_args()
-    suffix = "" if args.time_scheme == "bdf2" else f"_{args.time_scheme}"
+    suffix = scheme_suffix(args.time_scheme)
     summary: dict = {
         "grid": args.grid, "t_end": args.t_end, "time_scheme": args.time_scheme, "cases": {},
     }  # fmt: skip
@@ -49,7 +49,7 @@ def main() -> None:
             airfoil="naca651213", mach=mach, alpha_deg=-1.0, grid=args.grid,
             delta_start=math.radians(d0), time_scheme=args.time_scheme,
         )  # fmt: skip
-        out = HERE / f"free_M{mach:.2f}_{args.grid}{suffix}.h5"
+        out = free_run_file(mach, args.grid, args.time_scheme)
         stopped = ""
         try:
             run_free(

@@ -14,10 +14,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3]))
 
-from solver.runs import dominant_reduced_frequency, read_history
+from common import HERE, LEVELS, free_run_file, scheme_suffix
 
-HERE = Path(__file__).resolve().parent
-LEVELS = ("coarse", "medium", "fine")
+from solver.runs import dominant_reduced_frequency, read_history
 
 
 def load(name: str) -> dict | None:
@@ -157,7 +156,7 @@ def forced_section() -> list[str]:
 
 def free_section(scheme: str = "bdf2") -> list[str]:
     """The free-aileron table of free_aileron.py's runs with this time scheme."""
-    suffix = "" if scheme == "bdf2" else f"_{scheme}"
+    suffix = scheme_suffix(scheme)
     data = load(f"free_aileron{suffix}.json")
     lines = [
         "## Free aileron (eq. 4), NACA 65(1)-213, alpha -1, I_H = 0.554 kg m^2/m, k = 0"
@@ -175,7 +174,7 @@ def free_section(scheme: str = "bdf2") -> list[str]:
     ]
     for mach, row in data["cases"].items():
         stop = (row.get("stopped") or "-").replace("|", "")
-        path = HERE / f"free_M{mach}_{data['grid']}{suffix}.h5"
+        path = free_run_file(float(mach), data["grid"], scheme)
         if path.exists():  # recompute with the current crossing rule of solver.runs
             h = read_history(path)
             row["k_euler"] = dominant_reduced_frequency(h["t"], h["delta"], 270.0)

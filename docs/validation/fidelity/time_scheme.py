@@ -19,27 +19,28 @@ Writes time_scheme.md (the table and the command).
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from solver.files import atomic_path
-from solver.runs import dominant_reduced_frequency, read_history
+VALIDATION = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(VALIDATION / "cfd"), str(VALIDATION / "rans")]
+from common import free_run_file  # noqa: E402
+from rans_buzz import run_file as rans_buzz_file  # noqa: E402
+
+from solver.files import atomic_path  # noqa: E402
+from solver.runs import dominant_reduced_frequency, read_history  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-CFD = HERE.parent / "cfd"
-RANS = HERE.parent / "rans"
 U_INF = 270.0
 DT = 5e-4
-RUNS = {  # (model, Mach, delta_start deg): BDF2 file, BDF1 file
-    ("Euler", 0.80, 0): (CFD / "free_M0.80_coarse.h5", CFD / "free_M0.80_coarse_bdf1.h5"),
-    ("Euler", 0.82, 4): (CFD / "free_M0.82_coarse.h5", CFD / "free_M0.82_coarse_bdf1.h5"),
-    ("Euler", 0.83, 0): (CFD / "free_M0.83_coarse.h5", CFD / "free_M0.83_coarse_bdf1.h5"),
-    ("URANS-SA", 0.82, 4): (
-        RANS / "rans_buzz_M0.82_coarse_q1.3_sub40.h5",
-        RANS / "rans_buzz_M0.82_coarse_q1.3_sub40_bdf1.h5",
-    ),
-}
+SCHEMES = ("bdf2", "bdf1")
+RUNS = {  # (model, Mach, delta_start deg): the files of SCHEMES
+    **{("Euler", m, d0): tuple(free_run_file(m, "coarse", s) for s in SCHEMES)
+       for m, d0 in ((0.80, 0), (0.82, 4), (0.83, 0))},
+    ("URANS-SA", 0.82, 4): tuple(rans_buzz_file(0.82, "coarse", 1.3, 40, s) for s in SCHEMES),
+}  # fmt: skip
 
 
 def extrema_deg(t: np.ndarray, delta: np.ndarray) -> list[float]:
@@ -79,13 +80,14 @@ def main() -> None:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for (model, mach, d0), files in RUNS.items():
-        for scheme, path in zip(("BDF2", "BDF1"), files, strict=True):
+        for scheme, path in zip(SCHEMES, files, strict=True):
             if not path.is_file():
                 continue
             r = describe(path)
-            damping = f"{bdf1_damping_per_period(r['k']):.3f}" if scheme == "BDF1" else ""
+            damping = f"{bdf1_damping_per_period(r['k']):.3f}" if scheme == "bdf1" else ""
             lines.append(
-                f"| {model} | {mach:.2f} | {d0:g} | {scheme} | {r['k']:.3f} | {r['growth']:.3f} "
+                f"| {model} | {mach:.2f} | {d0:g} | {scheme.upper()} | {r['k']:.3f} | "
+                f"{r['growth']:.3f} "
                 f"| {r['extrema']} | {r['t_end']:.4f} | {damping} |"
             )
     lines += ["", "Command: `python docs/validation/fidelity/time_scheme.py` (runs: module "

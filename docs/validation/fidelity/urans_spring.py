@@ -40,22 +40,22 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "rans"))
+from locked_aileron_urans import output_path
+
 from solver.files import atomic_path
 from solver.provenance import write_provenance
 from solver.runs import dominant_reduced_frequency, read_history
 
 HERE = Path(__file__).resolve().parent
-RANS = HERE.parent / "rans"
 DELTAS = (-2, 0, 2, 4)
 U_INF = 270.0
 STEADY_PTP = 1e-4  # C_MH peak-to-peak below which a run counts as steady (no k is given)
 
 
 def run_file(delta: int, grid: str = "coarse", subiter: int = 80) -> Path:
-    """The locked-aileron result of `locked_aileron_urans.py` at this delta (deg) (its name
-    carries the sub-iterations unless they are its default 20)."""
-    sub = "" if subiter == 20 else f"_sub{subiter}"
-    return RANS / f"locked_aileron_urans_{grid}_m0.82_am1_d{delta:+g}{sub}.h5"
+    """The locked-aileron result of `locked_aileron_urans.py` at this delta (deg)."""
+    return output_path(grid, mach=0.82, alpha=-1.0, delta=delta, subiter=subiter)
 
 
 def summary(h: dict[str, np.ndarray]) -> dict[str, float]:

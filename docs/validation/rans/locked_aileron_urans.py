@@ -51,15 +51,17 @@ def main() -> None:
     parser.add_argument("--limiter", default="van_albada")
     parser.add_argument("--sa-variant", default="sa")
     args = parser.parse_args()
-    name = f"{args.grid}" + ("" if args.wake_growth is None else f"_q{args.wake_growth:g}")
-    name += _case_tag(args)
+    out = output_path(
+        args.grid, args.wake_growth, args.mach, args.alpha, args.delta, args.subiter,
+        args.limiter, args.sa_variant,
+    )  # fmt: skip
+    name = out.stem.removeprefix("locked_aileron_urans_")
     cfg = CfdConfig(
         airfoil="naca651213", mach=args.mach, alpha_deg=args.alpha, grid=args.grid,
         model="rans-sa", subiter_max=args.subiter, subiter_drop=args.subiter_drop,
         steady_max_iter=args.steady_iter, wake_spacing_growth=args.wake_growth,
         limiter=args.limiter, sa_variant=args.sa_variant,
     )  # fmt: skip
-    out = HERE / f"locked_aileron_urans_{name}.h5"
     ckpt = out.with_suffix(".checkpoint.h5")
     delta = math.radians(args.delta)
     run_forced(
@@ -83,7 +85,7 @@ def main() -> None:
     rows.append(f"| sub-iteration drop, least | {drops.min():.2f} | | | |")
     case = f"M {args.mach:.2f}, alpha {args.alpha:g}, delta held at {args.delta:g} deg"
     text = write_table(
-        HERE / f"locked_aileron_urans_{name}.md",
+        out.with_suffix(".md"),
         f"NACA 65(1)-213, {case}, URANS-{args.sa_variant.upper()}, {args.grid} grid, "
         f"wake_spacing_growth {cfg.wake_growth:g}, at most {args.subiter} sub-iterations "
         f"({args.subiter_drop:g} orders), limiter {args.limiter}",
@@ -98,21 +100,25 @@ def main() -> None:
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(f"Locked aileron, {case}, URANS, {name}, q {cfg.wake_growth:g}", fontsize=9)
     fig.tight_layout()
-    fig.savefig(HERE / f"locked_aileron_urans_{name}.png", dpi=120)
+    fig.savefig(out.with_suffix(".png"), dpi=120)
 
 
-def _case_tag(args: argparse.Namespace) -> str:
-    """'' for the original M 0.80 case, else what differs: _m0.82_am1_d+2_sub80_..."""
-    tag = ""
-    if (args.mach, args.alpha, args.delta) != (0.80, 0.0, 0.0):
-        tag += f"_m{args.mach:.2f}_a{args.alpha:g}_d{args.delta:+g}".replace("_a-", "_am")
-    if args.subiter != 20:
-        tag += f"_sub{args.subiter}"
-    if args.limiter != "van_albada":
-        tag += f"_{args.limiter}"
-    if args.sa_variant != "sa":
-        tag += f"_{args.sa_variant}"
-    return tag
+def output_path(
+    grid: str, wake_growth: float | None = None, mach: float = 0.80, alpha: float = 0.0,
+    delta: float = 0.0, subiter: int = 20, limiter: str = "van_albada", sa_variant: str = "sa",
+) -> Path:  # fmt: skip
+    """locked_aileron_urans_<grid>[_q<q>][_<case>].h5: <case> names what differs from the
+    original M 0.80, alpha 0, delta 0, 20 sub-iteration run (_m0.82_am1_d+2_sub80_...)."""
+    tag = grid + ("" if wake_growth is None else f"_q{wake_growth:g}")
+    if (mach, alpha, delta) != (0.80, 0.0, 0.0):
+        tag += f"_m{mach:.2f}_a{alpha:g}_d{delta:+g}".replace("_a-", "_am")
+    if subiter != 20:
+        tag += f"_sub{subiter}"
+    if limiter != "van_albada":
+        tag += f"_{limiter}"
+    if sa_variant != "sa":
+        tag += f"_{sa_variant}"
+    return HERE / f"locked_aileron_urans_{tag}.h5"
 
 
 if __name__ == "__main__":

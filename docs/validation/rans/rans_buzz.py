@@ -62,12 +62,20 @@ def euler_case(mach: float, grid: str) -> dict[str, float]:
     return summary["cases"].get(f"{mach:.2f}", {}) if summary.get("grid") == grid else {}
 
 
-def tag(args: argparse.Namespace) -> str:
+def tag(wake_growth: float = 1.0, subiter: int = 20, time_scheme: str = "bdf2") -> str:
     """File-name suffix of a non-default wake spacing growth, sub-iteration count and time
     scheme."""
-    q = "" if args.wake_growth == 1.0 else f"_q{args.wake_growth:g}"
-    q += "" if args.subiter == 20 else f"_sub{args.subiter}"
-    return q + ("" if args.time_scheme == "bdf2" else f"_{args.time_scheme}")
+    q = "" if wake_growth == 1.0 else f"_q{wake_growth:g}"
+    q += "" if subiter == 20 else f"_sub{subiter}"
+    return q + ("" if time_scheme == "bdf2" else f"_{time_scheme}")
+
+
+def run_file(
+    mach: float, grid: str, wake_growth: float = 1.0, subiter: int = 20,
+    time_scheme: str = "bdf2",
+) -> Path:  # fmt: skip
+    """The result file of one case."""
+    return HERE / f"rans_buzz_M{mach:.2f}_{grid}{tag(wake_growth, subiter, time_scheme)}.h5"
 
 
 def run_case(mach: float, d0: float, args: argparse.Namespace) -> tuple[Path, str, float]:
@@ -78,7 +86,7 @@ def run_case(mach: float, d0: float, args: argparse.Namespace) -> tuple[Path, st
         steady_max_iter=args.steady_iter, wake_spacing_growth=args.wake_growth,
         time_scheme=args.time_scheme,
     )  # fmt: skip
-    out = HERE / f"rans_buzz_M{mach:.2f}_{args.grid}{tag(args)}.h5"
+    out = run_file(mach, args.grid, args.wake_growth, args.subiter, args.time_scheme)
     ckpt = out.with_suffix(".checkpoint.h5")
     resume = ckpt if ckpt.is_file() else None
     t0 = time.perf_counter()
@@ -141,11 +149,12 @@ def main() -> None:
         ax.grid(True)
         ax.legend(fontsize=8)
     axes[-1, 0].set_xlabel("t [s]")
-    fig.suptitle(f"Free aileron, {args.grid} grid{tag(args)}, alpha -1 deg, I_H = 0.554, k = 0")
+    suffix = tag(args.wake_growth, args.subiter, args.time_scheme)
+    fig.suptitle(f"Free aileron, {args.grid} grid{suffix}, alpha -1 deg, I_H = 0.554, k = 0")
     fig.tight_layout()
-    fig.savefig(HERE / f"rans_buzz_{args.grid}{tag(args)}.png", dpi=120)
+    fig.savefig(HERE / f"rans_buzz_{args.grid}{suffix}.png", dpi=120)
     text = write_table(
-        HERE / f"rans_buzz_{args.grid}{tag(args)}.md",
+        HERE / f"rans_buzz_{args.grid}{suffix}.md",
         f"Free-aileron buzz, URANS-SA vs Euler, {args.grid} grid",
         rows,
     )
