@@ -173,10 +173,7 @@ class CfdConfig:
         if not 0.0 <= self.entropy_fix < 1.0:
             raise ConfigError(f"entropy_fix={self.entropy_fix!r} is not allowed: need [0, 1)")
         limiter_id(self.limiter)
-        try:
-            sa_variant(self.sa_variant)
-        except ValueError as err:
-            raise ConfigError(str(err)) from None
+        sa_variant(self.sa_variant)
         if self.sa_variant != "sa" and self.model != "rans-sa":
             raise ConfigError(
                 f"sa_variant={self.sa_variant!r} needs model 'rans-sa' (model is {self.model!r})"

@@ -49,6 +49,8 @@ from typing import NamedTuple
 
 from numba import njit
 
+from solver.errors import ConfigError
+
 CB1 = 0.1355
 SIGMA = 2.0 / 3.0
 CB2 = 0.622
@@ -85,11 +87,11 @@ SA_VARIANTS = {
 
 
 def sa_variant(name: str) -> SaVariant:
-    """The constants of the SA variant `name`; a clear error for an unknown one."""
+    """The constants of the SA variant `name`; a ConfigError naming the known ones otherwise."""
     try:
         return SA_VARIANTS[name]
     except KeyError:
-        raise ValueError(
+        raise ConfigError(
             f"sa_variant={name!r} is not known: choose one of {', '.join(SA_VARIANTS)}"
         ) from None
 

@@ -59,7 +59,6 @@ from solver.turbulence import (
     production_rate,
     sa_diffusion_flux,
     sa_source,
-    sa_variant,
 )
 from solver.walldistance import WallDistance
 
@@ -484,7 +483,7 @@ class ViscousResidual(Residual):
         if not reynolds > 0.0:
             raise ValueError(f"reynolds={reynolds!r} is not allowed: need > 0")
         self.sa = turbulence != "laminar"
-        self.sa_constants = sa_variant(turbulence) if self.sa else None
+        self.sa_constants = SA_VARIANTS[turbulence] if self.sa else None  # checked above
         nvar = NVAR_EULER + 1 if self.sa else NVAR_EULER
         self.nu_tilde_inf = NUT_FREESTREAM_RATIO / reynolds if self.sa else 0.0
         if not isinstance(far, FarField):
