@@ -77,6 +77,17 @@ def fmt(x: np.ndarray, spec: str) -> str:
     return ", ".join(format(v, spec) for v in x) if x.size else "-"
 
 
+def loop_cells(path: Path, delta_0: float) -> str | None:
+    """The 't reached | extrema | k | ratio' table cells of one loop's result file; None (and
+    a note on stderr) where the file is missing."""
+    if not path.is_file():
+        print(f"{path}: missing", file=sys.stderr)
+        return None
+    r = describe(*read_loop(path), delta_0)
+    return (f"{r['t_end']:.4f} | {fmt(r['ext_deg'], '+.2f')} | {fmt(r['k'], '.3f')} | "
+            f"{fmt(r['ratio'], '.2f')}")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("models", nargs="+", type=Path)
@@ -95,14 +106,9 @@ def main() -> None:
         loops = [("monolithic CFD", OUT / f"mono_M0.82_d{start}.h5")]
         loops += [(f"ROM {m.stem}", rom_loop(m, start)) for m in args.models]
         for name, path in loops:
-            if not path.is_file():
-                print(f"{path}: missing", file=sys.stderr)
-                continue
-            r = describe(*read_loop(path), d0)
-            lines.append(
-                f"| {name} | {start} | {r['t_end']:.4f} | {fmt(r['ext_deg'], '+.2f')} | "
-                f"{fmt(r['k'], '.3f')} | {fmt(r['ratio'], '.2f')} |"
-            )
+            cells = loop_cells(path, d0)
+            if cells is not None:
+                lines.append(f"| {name} | {start} | {cells} |")
     text = "\n".join(lines) + "\n"
     tmp = HERE / "buzz_loops.md.tmp"
     tmp.write_text(text)

@@ -9,17 +9,17 @@ dt 5e-4 s), each with the 20 forced harmonic runs about its own equilibrium
 * ``converged``: limiter van_albada_smooth (`solver.reconstruction`), up to 100 sub-iterations,
   stop at 3 orders: harmonic/, training/train_chirp8l.h5 here (run_campaign.sh).
 
-A ROM with the chirp8l recipe (m = n = 15 delays, 10 members, random_state 0; the shipped
-one before the steady holds of rom_stability.md section 10) is trained on each training run and compared, on W per cycle
-(`rom.stability`), with both references. The CFD campaigns are compared with each other too
-(W, first-harmonic phase of C_MH). Writes here: ``rom_chirp8l.h5`` (the converged
-campaign's ROM; the stalled one is ../models/chirp8l_15_15_mc10.h5, the ROM shipped until
-section 10), ``chirp8l_rom_stability.{h5,md,png}`` (that ROM against its own CFD),
-``cfd_vs_cfd.md`` and ``evaluation.md`` (the summary table and the buzz loops: each
-campaign's monolithic free-aileron CFD, ``../buzz/mono_M0.82_d<s>.h5`` and run_free.sh's
+A ROM with the chirp8l recipe (m = n = 15 delays, 10 members, random_state 0; the shipped one
+before the steady holds of rom_stability.md section 10) is trained on each training run and
+compared, on W per cycle (`rom.stability`), with both references. The CFD campaigns are compared
+with each other too (W, first-harmonic phase of C_MH). Writes here: ``rom_chirp8l.h5`` (the
+converged campaign's ROM; the stalled one is ../models/chirp8l_15_15_mc10.h5, the ROM shipped
+until section 10), ``chirp8l_rom_stability.{h5,md,png}`` (that ROM against its own CFD),
+``cfd_vs_cfd.md`` and ``evaluation.md`` (the summary table and the buzz loops: each campaign's
+monolithic free-aileron CFD, ``../buzz/mono_M0.82_d<s>.h5`` and run_free.sh's
 ``buzz/mono_M0.82_d<s>.h5``, against its ROM in the ROM FMU loop, `buzzsim cosim --aero rom
---rom-native`, to ``buzz/rom_<campaign>_d<s>.h5``; extrema, k per
-half-period and amplitude ratio per period as ../buzz_loops.py).
+--rom-native`, to ``buzz/rom_<campaign>_d<s>.h5``; extrema, k per half-period and amplitude
+ratio per period as ../buzz_loops.py).
 
     python docs/validation/rom_stability/converged/evaluate.py [--seeds 1 ...]
 
@@ -43,7 +43,7 @@ from rom.workflows import train_file
 HERE = Path(__file__).resolve().parent
 VAL = HERE.parent
 sys.path.insert(0, str(VAL))
-from buzz_loops import describe, fmt, read_loop  # noqa: E402
+from buzz_loops import loop_cells  # noqa: E402
 
 RECIPE = {"input_delays": 15, "output_delays": 15, "n_monte_carlo": 10, "random_state": 0}
 
@@ -124,14 +124,9 @@ def buzz_loops() -> list[str]:
             mono = campaign.buzz / f"mono_M0.82_d{start}.h5"
             rom = rom_loop(campaign.rom, name, start)
             for loop, path in (("monolithic CFD", mono), ("ROM FMU", rom)):
-                if not path.is_file():
-                    print(f"{path}: missing", file=sys.stderr)
-                    continue
-                r = describe(*read_loop(path), d0)
-                rows.append(
-                    f"| {name} | {loop} | {start} | {r['t_end']:.4f} | {fmt(r['ext_deg'], '+.2f')}"
-                    f" | {fmt(r['k'], '.3f')} | {fmt(r['ratio'], '.2f')} |"
-                )
+                cells = loop_cells(path, d0)
+                if cells is not None:
+                    rows.append(f"| {name} | {loop} | {start} | {cells} |")
     return rows
 
 
