@@ -18,6 +18,8 @@ free aileron (eq. 4 with the moment of the spring) oscillates at
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, NoReturn
 
@@ -38,6 +40,21 @@ Centre = Annotated[
 ]
 StartHold = Annotated[int, typer.Option(help="Steps at the centre first.")]
 Overwrite = Annotated[bool, typer.Option(help="Replace an existing output.")]
+
+
+@contextmanager
+def _checked(output: Path, overwrite: bool) -> Iterator[None]:
+    """Refuse an existing output unless `overwrite`, then turn the signal builders' input
+    errors into one message line and exit code 2 (`_fail`)."""
+    from rom.errors import RomInputError
+    from solver.errors import ConfigError
+    from solver.files import check_outputs
+
+    try:
+        check_outputs([output], overwrite=overwrite)
+        yield
+    except (RomInputError, ConfigError) as err:
+        _fail(err)
 
 
 def _write_signal(output: Path, delta, dt: float):
@@ -86,21 +103,14 @@ def aprbs(
 
     The defaults are the paper's case (k 0.76: holds 15..122 steps, +-12 deg); give your
     case's k (`buzzsim signal spring`) so the holds follow its period."""
-
-    from rom.errors import RomInputError
     from rom.signals import holds_for_buzz, training_signal
-    from solver.errors import ConfigError
-    from solver.files import check_outputs
 
-    try:
-        check_outputs([output], overwrite=overwrite)
+    with _checked(output, overwrite):
         min_hold, max_hold, start_hold = holds_for_buzz(buzz_k, dt, u_inf)
         delta = training_signal(
             steps, delta_max_deg=delta_max, min_hold=min_hold, max_hold=max_hold,
             max_rate_deg=max_rate, start_hold=start_hold, seed=seed, center_deg=center,
         )  # fmt: skip
-    except (RomInputError, ConfigError) as err:
-        _fail(err)
     t = _write_signal(output, delta, dt)
     typer.echo(
         f"wrote {output}: {delta.size} samples, t_end = {t[-1]:g} s; levels {center - delta_max:g}"
@@ -136,21 +146,14 @@ def chirp(
 ) -> None:
     """Chirps in k of growing amplitude about the equilibrium (`rom.signals.
     chirp_signal`): the training signal that gives the ROM the CFD's work per cycle."""
-
-    from rom.errors import RomInputError
     from rom.signals import chirp_signal
-    from solver.errors import ConfigError
-    from solver.files import check_outputs
 
     amps = _floats(amplitudes, "--amplitudes", "0.5,1,3,6")
-    try:
-        check_outputs([output], overwrite=overwrite)
+    with _checked(output, overwrite):
         delta = chirp_signal(
             steps, amplitudes_deg=amps, k_range=(k_min, k_max), center_deg=center,
             start_hold=start_hold, dt=dt, u_inf=u_inf, sweep=sweep,
         )  # fmt: skip
-    except (RomInputError, ConfigError) as err:
-        _fail(err)
     t = _write_signal(output, delta, dt)
     typer.echo(
         f"wrote {output}: {delta.size} samples, t_end = {t[-1]:g} s; {len(amps)} sweeps of k "
@@ -175,18 +178,12 @@ def holds(
     """Steady holds at offsets from the equilibrium (`rom.signals.holds_signal`): trained
     beside the chirps, they give the ROM the slow static hinge moment a release from a large
     deflection starts from (docs/validation/rom_stability.md, section 10)."""
-    from rom.errors import RomInputError
     from rom.signals import holds_signal
-    from solver.errors import ConfigError
-    from solver.files import check_outputs
 
     levels = _floats(offsets, "--offsets", "2.5,-2.5,4,-4")
-    try:
-        check_outputs([output], overwrite=overwrite)
+    with _checked(output, overwrite):
         delta = holds_signal(steps, offsets_deg=levels, center_deg=center,
                              start_hold=start_hold, max_rate_deg=max_rate)  # fmt: skip
-    except (RomInputError, ConfigError) as err:
-        _fail(err)
     t = _write_signal(output, delta, dt)
     per = (steps + 1 - start_hold) // len(levels)
     typer.echo(
