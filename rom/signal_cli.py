@@ -34,6 +34,7 @@ app = typer.Typer(
 
 #: options every signal command takes
 Output = Annotated[Path, typer.Option("-o", "--output", help="CSV to write (t, delta_deg).")]
+Steps = Annotated[int, typer.Option(help="Time steps after t = 0.")]
 TimeStep = Annotated[float, typer.Option(help="Time step, s.")]
 Centre = Annotated[
     float, typer.Option(help="Centre, deg: the free aileron's equilibrium of the case.")
@@ -87,7 +88,7 @@ def _fail(err: Exception) -> NoReturn:
 @app.command()
 def aprbs(
     output: Output,
-    steps: Annotated[int, typer.Option(help="Time steps after t = 0.")] = 6000,
+    steps: Steps = 6000,
     dt: TimeStep = 5e-4,
     buzz_k: Annotated[
         float, typer.Option(help="Expected buzz reduced frequency k = 2 pi f c/U (sets holds).")
@@ -126,7 +127,7 @@ SWEEP_LAWS = {"k": "k linear in time", "period": "1/k linear in time", "log": "k
 @app.command()
 def chirp(
     output: Output,
-    steps: Annotated[int, typer.Option(help="Time steps after t = 0.")] = 4000,
+    steps: Steps = 4000,
     dt: TimeStep = 5e-4,
     amplitudes: Annotated[
         str, typer.Option(help="Amplitudes of the successive sweeps, deg, comma separated.")
@@ -165,7 +166,7 @@ def chirp(
 @app.command()
 def holds(
     output: Output,
-    steps: Annotated[int, typer.Option(help="Time steps after t = 0.")] = 2460,
+    steps: Steps = 2460,
     dt: TimeStep = 5e-4,
     offsets: Annotated[
         str, typer.Option(help="Offsets from the centre, deg, held in this order, comma separated.")
